@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.20)
+project(pupiltrack VERSION 0.1 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# Warnings on for our code; third-party headers come in as SYSTEM includes.
+add_compile_options(-Wall -Wextra)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Ceres 2.1 REQUIRED)
+# OpenCV: Debian's per-module -dev packages ship no CMake config (only the
+# libopencv-dev metapackage does, with every module), so the modules used are
+# found one by one (cmake/pupiltrack.cmake defines OpenCV::<module> targets).
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(OpenEXR REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+find_package(Threads REQUIRED)
+include(cmake/pupiltrack.cmake)
+pt_find_opencv(core imgproc video features2d calib3d imgcodecs)
+
+# Where the shared specification and reference data live (beside the clone).
+set(PT_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "The shared/ folder")
+
+enable_testing()
+
+# Libraries, in layering order (see ../shared/DESIGN.md).
+foreach(module core lie imu lensmodel datasets_synth tracker solver)
+  if(EXISTS "${CMAKE_SOURCE_DIR}/${module}/CMakeLists.txt")
+    add_subdirectory(${module})
+  endif()
+endforeach()
+
+add_subdirectory(cli)
+
+foreach(module core lie imu lensmodel datasets_synth tracker solver cli)
+  if(EXISTS "${CMAKE_SOURCE_DIR}/tests/${module}/CMakeLists.txt")
+    add_subdirectory(tests/${module})
+  endif()
+endforeach()
+
+if(EXISTS "${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt")
+  add_subdirectory(bench)
+endif()

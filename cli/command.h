@@ -1,0 +1,37 @@
+// The pupiltrack CLI: one subcommand per job, each in its own file cli/cmd_*.cc.
+//
+// A subcommand registers itself with PT_REGISTER_COMMAND(order, SetupFn):
+// SetupFn adds the subcommand, its options and a callback to the app. The
+// callback runs the job and, on failure, throws CLI::RuntimeError(exit_code)
+// after printing its error to stderr. Job logic lives in the libraries so tests
+// can call it; the cli files only parse options and print.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace pt::cli {
+
+using SetupFn = void (*)(CLI::App& app);
+
+struct CommandEntry {
+  int order;  // position in --help (smaller first)
+  SetupFn setup;
+};
+
+std::vector<CommandEntry>& CommandRegistry();
+int RegisterCommand(int order, SetupFn setup);
+
+// Prints "pupiltrack <cmd>: error: <message>" to stderr and throws
+// CLI::RuntimeError(code), so main() exits with `code`.
+[[noreturn]] void Fail(const std::string& command, const std::string& message, int code = 1);
+
+}  // namespace pt::cli
+
+#define PT_CLI_CONCAT2(a, b) a##b
+#define PT_CLI_CONCAT(a, b) PT_CLI_CONCAT2(a, b)
+#define PT_REGISTER_COMMAND(order, setup_fn)                                         \
+  static const int PT_CLI_CONCAT(pt_cli_registered_, __LINE__) [[maybe_unused]] = \
+      ::pt::cli::RegisterCommand(order, setup_fn)

@@ -1,0 +1,47 @@
+// pupiltrack: offline camera tracker for VFX matchmove using Cooke /i3 lens data.
+#include <algorithm>
+#include <iostream>
+
+#include "cli/command.h"
+
+namespace pt::cli {
+
+std::vector<CommandEntry>& CommandRegistry() {
+  static std::vector<CommandEntry> registry;
+  return registry;
+}
+
+int RegisterCommand(int order, SetupFn setup) {
+  CommandRegistry().push_back({order, setup});
+  return 0;
+}
+
+void Fail(const std::string& command, const std::string& message, int code) {
+  std::cerr << "pupiltrack " << command << ": error: " << message << "\n";
+  throw CLI::RuntimeError(code);
+}
+
+}  // namespace pt::cli
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "pupiltrack: offline camera tracker for VFX matchmove.\n"
+      "Solves a shot's camera motion (metric, gravity-aligned) from its feature tracks,\n"
+      "the Cooke /i3 lens's inertial stream and its focus-dependent, non-central lens model.\n"
+      "Run 'pupiltrack COMMAND --help' for each command's options.",
+      "pupiltrack"};
+  app.require_subcommand(1);
+  auto& registry = pt::cli::CommandRegistry();
+  std::stable_sort(registry.begin(), registry.end(),
+                   [](const auto& a, const auto& b) { return a.order < b.order; });
+  for (const auto& entry : registry) entry.setup(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::cerr << "pupiltrack: internal error: " << e.what() << "\n";
+    return 3;
+  }
+  return 0;
+}

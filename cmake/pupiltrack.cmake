@@ -1,0 +1,31 @@
+# pt_add_test(MODULE NAME SOURCES... LIBS ...)
+# Builds tests/MODULE/NAME_test.cc (and any extra SOURCES) into one GoogleTest
+# executable and registers it with ctest as "MODULE/NAME".
+function(pt_add_test module name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  set(target test_${module}_${name})
+  add_executable(${target} ${name}_test.cc ${ARG_SOURCES})
+  target_link_libraries(${target} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${target} PRIVATE
+    PT_SHARED_DIR="${PT_SHARED_DIR}"
+    PT_BINARY_DIR="${CMAKE_BINARY_DIR}"
+    PT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  add_test(NAME ${module}/${name} COMMAND ${target})
+  set_tests_properties(${module}/${name} PROPERTIES TIMEOUT 600)
+endfunction()
+
+# pt_find_opencv(MODULES...): imported targets OpenCV::<module> for Debian's
+# per-module packages (libopencv-<module>-dev), headers in /usr/include/opencv4.
+function(pt_find_opencv)
+  find_path(PT_OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+  foreach(m ${ARGN})
+    find_library(PT_OPENCV_${m}_LIBRARY NAMES opencv_${m} REQUIRED)
+    if(NOT TARGET OpenCV::${m})
+      add_library(OpenCV::${m} UNKNOWN IMPORTED GLOBAL)
+      set_target_properties(OpenCV::${m} PROPERTIES
+        IMPORTED_LOCATION "${PT_OPENCV_${m}_LIBRARY}"
+        INTERFACE_INCLUDE_DIRECTORIES "${PT_OPENCV_INCLUDE_DIR}")
+    endif()
+  endforeach()
+  message(STATUS "OpenCV modules: ${ARGN} (headers in ${PT_OPENCV_INCLUDE_DIR})")
+endfunction()
