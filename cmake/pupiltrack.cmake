@@ -29,3 +29,30 @@ function(pt_find_opencv)
   endforeach()
   message(STATUS "OpenCV modules: ${ARGN} (headers in ${PT_OPENCV_INCLUDE_DIR})")
 endfunction()
+
+# pt_module_library(TARGET PUBLIC_LIBS... [PRIVATE libs...]): a static library of
+# every .cc in the current folder (globbed, so helpers never edit this file to add
+# sources), include root = repository root.
+function(pt_module_library target)
+  cmake_parse_arguments(ARG "" "" "PUBLIC;PRIVATE" ${ARGN})
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+  if(srcs)
+    add_library(${target} STATIC ${srcs})
+    target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
+    target_link_libraries(${target} PUBLIC ${ARG_PUBLIC} PRIVATE ${ARG_PRIVATE})
+  else()  # headers only (so far)
+    add_library(${target} INTERFACE)
+    target_include_directories(${target} INTERFACE ${PROJECT_SOURCE_DIR})
+    target_link_libraries(${target} INTERFACE ${ARG_PUBLIC} ${ARG_PRIVATE})
+  endif()
+endfunction()
+
+# pt_module_tests(MODULE LIBS...): one ctest "MODULE/NAME" per NAME_test.cc here.
+function(pt_module_tests module)
+  file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+  foreach(t ${tests})
+    get_filename_component(n ${t} NAME_WE)
+    string(REGEX REPLACE "_test$" "" n ${n})
+    pt_add_test(${module} ${n} LIBS ${ARGN})
+  endforeach()
+endfunction()

@@ -1,0 +1,1 @@
+pt_module_tests(core pt_core)

@@ -1,0 +1,1 @@
+pt_module_tests(imageio pt_imageio)

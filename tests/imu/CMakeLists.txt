@@ -1,0 +1,1 @@
+pt_module_tests(imu pt_imu pt_synth)
