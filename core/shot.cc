@@ -30,14 +30,12 @@ Result<ShotManifest> ReadShotManifest(const std::string& shot_dir) {
     return R::Fail(path + ": key 'format' missing or not \"pupiltrack-shot/1\"");
   }
   ShotManifest m;
-  auto number = [&](const nlohmann::json& obj, const char* key, const std::string& name,
-                    double& out) -> bool {
+  auto number = [&](const nlohmann::json& obj, const char* key, double& out) -> bool {
     if (!obj.contains(key) || !obj[key].is_number()) return false;
     out = obj[key].get<double>();
     return out > 0 && std::isfinite(out);
-    (void)name;
   };
-  if (!number(j, "fps", "fps", m.fps)) {
+  if (!number(j, "fps", m.fps)) {
     return R::Fail(path + ": key 'fps' missing or not a positive number");
   }
   if (!j.contains("image") || !j["image"].is_object()) {
@@ -51,7 +49,7 @@ Result<ShotManifest> ReadShotManifest(const std::string& shot_dir) {
   }
   m.width = img["width"].get<int>();
   m.height = img["height"].get<int>();
-  if (!number(img, "pixel_pitch_mm", "image.pixel_pitch_mm", m.pixel_pitch_mm)) {
+  if (!number(img, "pixel_pitch_mm", m.pixel_pitch_mm)) {
     return R::Fail(path + ": key 'image.pixel_pitch_mm' missing or not a positive number");
   }
   if (!j.contains("lens") || !j["lens"].is_object() || !j["lens"].contains("type") ||
