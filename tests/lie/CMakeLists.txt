@@ -1,1 +1,1 @@
-pt_module_tests(lie pt_lie)
+pt_module_tests(lie pt_lie GTest::gmock)
