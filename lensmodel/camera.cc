@@ -148,7 +148,8 @@ bool CookeCamera::SolveProjection(const Eigen::Vector3d& p, Eigen::Vector2d* d_o
     const Eigen::Vector2d grad_z0 = (2.0 * S1 + 4.0 * S2 * r2) * d;
     const Eigen::Matrix2d J = Jc - (kq_w * inv_w) * grad_z0.transpose();
     if (small_step) {  // converged: d and J are consistent for the IFT
-      if (!(r2 <= valid_radius_d_ * valid_radius_d_) || !(Jc.determinant() > 0.0)) return false;
+      if (!(r2 <= valid_radius_d_ * valid_radius_d_ * (1.0 + 1e-12)) || !(Jc.determinant() > 0.0))
+        return false;
       *d_out = d;
       if (dG_dd) *dG_dd = J;
       return true;

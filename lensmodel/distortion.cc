@@ -54,7 +54,7 @@ bool InvertCorrection(const Eigen::Vector2d& undistorted, const DistortionCoeffs
     if (!(d.squaredNorm() <= 4.0 * valid_radius * valid_radius)) break;
     if (small_step) {
       *distorted = d;
-      return d.squaredNorm() <= valid_radius * valid_radius &&
+      return d.squaredNorm() <= valid_radius * valid_radius * (1.0 + 1e-12) &&
              CorrectDistortionJacobian(d, k).determinant() > 0.0;
     }
     small_step = step.norm() < options.step_tolerance;

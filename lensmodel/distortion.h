@@ -98,7 +98,8 @@ struct InvertOptions {
 // Returns false (leaving *distorted at the last iterate) when it does not
 // converge within max_iterations, when an iterate goes beyond 2 x
 // valid_radius (divergence), when the solution lies outside
-// |d| <= valid_radius, or when the Jacobian determinant there is not positive.
+// |d| <= valid_radius (with a relative slack of 5e-13 for rounding), or when the Jacobian
+// determinant there is not positive.
 bool InvertCorrection(const Eigen::Vector2d& undistorted, const DistortionCoeffs& k,
                       double valid_radius, Eigen::Vector2d* distorted,
                       const InvertOptions& options = InvertOptions());
