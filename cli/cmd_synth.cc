@@ -1,0 +1,115 @@
+// pupiltrack synth --scenario NAME -o DIR: write a synthetic shot with known truth.
+#include <chrono>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cli/command.h"
+#include "datasets_synth/synth.h"
+
+namespace {
+
+struct SynthArgs {
+  std::string scenario;
+  std::string output;
+  uint64_t seed = 1;
+  int frames = 0;
+  double fps = 24.0;
+  double drift_ppm = -11.0;
+  double td_ms = 2.8;
+  std::vector<int> drop_polls;
+  bool quiet = false;
+};
+
+std::string ScenarioList() {
+  std::string s;
+  for (const auto& sc : pt::synth::Scenarios()) {
+    s += "  " + sc.name + ": " + sc.summary + "\n";
+  }
+  return s;
+}
+
+void Setup(CLI::App& app) {
+  auto args = std::make_shared<SynthArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "synth",
+      "Write a synthetic shot folder (FORMATS.md) from a known body motion: kdi.bin (raw\n"
+      "accelerometer/gyro bursts on two drifting ~238 Hz clocks, with white noise, bias\n"
+      "random walk and turn-on biases, one Kdi poll per frame, 150 kHz ticks),\n"
+      "lens_k61.bin (a synthetic K61 calibration the raw values invert), lens_distortion.bin,\n"
+      "lens_shading.bin, frames.csv, shot.json, and truth/ (body.csv, camera.csv,\n"
+      "points.csv, imu_truth.csv, params.json with every value chosen). The same seed gives\n"
+      "the same bytes. Models and defaults: docs/datasets_synth.md.\n"
+      "Scenarios:\n" +
+          ScenarioList());
+  std::vector<std::string> names;
+  for (const auto& sc : pt::synth::Scenarios()) names.push_back(sc.name);
+  cmd->add_option("--scenario", args->scenario, "scenario to generate (see the list above)")
+      ->required()
+      ->check(CLI::IsMember(names));
+  cmd->add_option("-o,--output", args->output,
+                  "output shot folder (created; existing files in it are overwritten)")
+      ->required();
+  cmd->add_option("--seed", args->seed, "random seed (default 1)");
+  cmd->add_option("--frames", args->frames,
+                  "number of video frames (default: the scenario's; cooke_example scales its "
+                  "timeline to frames / fps)")
+      ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--fps", args->fps, "video frame rate (default 24)")
+      ->check(CLI::Range(0.1, 1000.0));
+  cmd->add_option("--drift-ppm", args->drift_ppm,
+                  "lens clock against the frame clock, ppm (default -11)");
+  cmd->add_option("--td-ms", args->td_ms,
+                  "camera-to-lens-clock offset: exposure = poll + td, ms (default 2.8)");
+  cmd->add_option("--drop-polls", args->drop_polls,
+                  "0-based poll indices whose kdi.bin record is left out (dropped polls, for "
+                  "decoder tests; poll 0 cannot be dropped)")
+      ->delimiter(',');
+  cmd->add_flag("-q,--quiet", args->quiet, "no progress or summary output");
+  cmd->callback([args]() {
+    pt::synth::SynthOptions options;
+    options.scenario = args->scenario;
+    options.seed = args->seed;
+    options.frames = args->frames;
+    options.fps = args->fps;
+    options.clock_drift_ppm = args->drift_ppm;
+    options.td_s = args->td_ms * 1e-3;
+    options.drop_polls = args->drop_polls;
+    std::string why;
+    if (!options.Check(&why)) pt::cli::Fail("synth", why, 2);
+
+    const auto start = std::chrono::steady_clock::now();
+    std::string last_stage;
+    pt::synth::ProgressFn progress;
+    if (!args->quiet) {
+      progress = [&last_stage](const std::string& stage, double fraction) {
+        if (stage != last_stage) {
+          std::cerr << "synth: " << stage << "..." << (fraction >= 1.0 ? " done\n" : "\n");
+          last_stage = stage;
+        } else if (fraction >= 1.0) {
+          std::cerr << "synth: " << stage << " done\n";
+        }
+      };
+    }
+    auto shot = pt::synth::BuildSynthShot(options, progress);
+    if (!shot.ok()) pt::cli::Fail("synth", shot.error(), 1);
+    auto st = pt::synth::WriteSynthShot(args->output, shot.value(), progress);
+    if (!st.ok()) pt::cli::Fail("synth", st.error(), 1);
+    if (!args->quiet) {
+      const auto& s = shot.value();
+      size_t polls = 0;
+      for (const auto& p : s.imu.polls) polls += p.dropped ? 0 : 1;
+      const double secs =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::cout << "wrote " << args->output << ": scenario " << s.options.scenario << ", seed "
+                << s.options.seed << ", " << s.frames.size() << " frames, " << polls << " polls, "
+                << s.imu.stats[0].n_delivered << " accel / " << s.imu.stats[1].n_delivered
+                << " gyro samples delivered (" << secs << " s)\n";
+    }
+  });
+}
+
+}  // namespace
+
+PT_REGISTER_COMMAND(90, Setup);

@@ -1,0 +1,82 @@
+#include "datasets_synth/lens_synth.h"
+
+#include <cmath>
+
+#include "core/frames.h"
+
+namespace pt::synth {
+
+const char* LensParamName(int which) {
+  static const char* kNames[kLensParamCount] = {"f",  "cx", "cy", "K1", "K2",
+                                                "K3", "P1", "P2", "S1", "S2"};
+  return (which >= 0 && which < kLensParamCount) ? kNames[which] : "?";
+}
+
+std::vector<float> SynthLens::DistortionFloats() const {
+  std::vector<float> v = {float(S_min_mm), float(a_nom_mm)};
+  for (const auto& p : poly)
+    for (double c : p) v.push_back(float(c));
+  return v;
+}
+
+std::vector<float> SynthLens::ShadingFloats() const {
+  std::vector<float> v;
+  for (double c : shading) v.push_back(float(c));
+  return v;
+}
+
+SynthLens SynthLens::RoundedToFloat32() const {
+  SynthLens r = *this;
+  r.S_min_mm = double(float(S_min_mm));
+  r.a_nom_mm = double(float(a_nom_mm));
+  for (auto& p : r.poly)
+    for (double& c : p) c = double(float(c));
+  for (double& c : r.shading) c = double(float(c));
+  return r;
+}
+
+double SynthLens::NormalisedFocus(double focus_mm) const {
+  if (std::isinf(focus_mm)) return 0.0;
+  return S_min_mm / focus_mm;
+}
+
+double SynthLens::Param(int which, double focus_mm) const {
+  const double d = NormalisedFocus(focus_mm);
+  const auto& c = poly[size_t(which)];
+  return c[0] + d * (c[1] + d * (c[2] + d * c[3]));
+}
+
+double SynthLens::EntrancePupilMm(double focus_mm) const {
+  const double d = NormalisedFocus(focus_mm);
+  const auto& e = entrance_pupil_poly_dn;
+  return e[0] + d * (e[1] + d * e[2]);
+}
+
+SynthLens DefaultSynthLens32mm() {
+  SynthLens L;
+  L.name = "S7/i 32mm";
+  L.S_min_mm = 350.0;
+  L.a_nom_mm = 45.4;
+  L.poly[kF] = {31.90, 1.25, 0.38, -0.13};
+  L.poly[kCx] = {-0.035, -0.0012, -0.0040, -0.0002};
+  L.poly[kCy] = {0.025, 0.0030, 0.0020, 0.0010};
+  L.poly[kK1] = {0.0172, -0.00020, 0.00090, 0.00070};
+  L.poly[kK2] = {-0.0039, 0.00050, -1.3e-5, 0.0};
+  L.poly[kK3] = {0.00080, -0.00017, 0.0, 0.0};
+  L.poly[kP1] = {-3.0e-5, 1.0e-5, 2.5e-6, 0.0};
+  L.poly[kP2] = {-1.8e-4, 1.1e-5, -1.2e-6, 0.0};
+  L.poly[kS1] = {-2.30, 0.30, -0.10, 0.02};
+  L.poly[kS2] = {-0.90, 0.10, 0.0, 0.0};
+  L.entrance_pupil_poly_dn = {116.2, 12.0, -1.5};
+  L.shading = {0.27, 0.06, 0.012, 0.44, 0.36, 0.79, -0.05, 0.01, 0.73, -0.04, 0.0, 0.0};
+  L.shading[11] = L.a_nom_mm / 2.0;  // r0: nominal image circle radius (ERRATA)
+  return L;
+}
+
+SE3d SynthT_B_C(double cx_mm, double cy_mm, double entrance_pupil_mm) {
+  const SE3d T_FP_B(R_FP_B(), t_FP_B());
+  const SE3d T_FP_C(R_FP_C(), Eigen::Vector3d(cx_mm, -cy_mm, -entrance_pupil_mm) * 1e-3);
+  return T_FP_B.inverse() * T_FP_C;
+}
+
+}  // namespace pt::synth

@@ -1,0 +1,89 @@
+// The synthetic-shot generator: builds a shot with known truth from a
+// scenario (scenarios.h) and writes it as a shot folder (FORMATS.md).
+//
+//   SynthOptions --BuildSynthShot--> SynthShot (physics: trajectory, IMU,
+//   lens, per-frame truth) --WriteSynthShot--> shot folder (files only)
+//
+// Files written (docs/datasets_synth.md describes each): shot.json,
+// lens_k61.bin, lens_distortion.bin, lens_shading.bin, kdi.bin, frames.csv,
+// truth/{body,camera,points,imu_truth}.csv, truth/params.json.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/result.h"
+#include "core/shot.h"
+#include "datasets_synth/imu_sim.h"
+#include "datasets_synth/k61_synth.h"
+#include "datasets_synth/lens_synth.h"
+#include "datasets_synth/scenarios.h"
+
+namespace pt::synth {
+
+struct SynthOptions {
+  std::string scenario = "cooke_example";
+  uint64_t seed = 1;
+  int frames = 0;  // 0: the scenario's default
+  double fps = 24.0;
+  uint32_t first_frame = 1001;
+  int width = 1920, height = 1080;
+  double pixel_pitch_mm = 0.0165;
+  std::string lens_serial = "SYN-0001";
+  SynthLens lens = DefaultSynthLens32mm();
+  // Lens clock against the camera's frame clock: poll interval on the lens
+  // clock = (1 / fps) (1 + clock_drift_ppm 1e-6).
+  double clock_drift_ppm = -11.0;
+  // Camera-to-lens-clock offset: exposure of frame k = poll k + td_s.
+  double td_s = 0.0028;
+  ImuSimOptions imu;
+  K61SynthOptions k61;
+  // 0-based poll indices whose kdi.bin record is not written (a dropped
+  // poll: the sequence number still advances; its bursts are lost).
+  std::vector<int> drop_polls;
+
+  // True if every value is usable; *why (if given) names the first problem.
+  bool Check(std::string* why = nullptr) const;
+};
+
+struct FrameTruth {
+  uint32_t frame = 0;
+  double time_s = 0;                                      // exposure time on the lens clock
+  double focus_mm = 0, tstop = 0, entrance_pupil_mm = 0;  // as in frames.csv
+  double cx_mm = 0, cy_mm = 0;  // lens centre at this focus (float32 lens data)
+  BodyState body;
+  SE3d T_W_C;
+};
+
+struct SynthShot {
+  SynthOptions options;  // with frames resolved
+  std::string scenario_description, scenario_json;
+  ShotManifest manifest;
+  SynthK61 k61;    // as written (float32)
+  SynthLens lens;  // as written (float32)
+  PollSchedule schedule;
+  ImuSimulation imu;
+  std::vector<FrameTruth> frames;
+};
+
+// stage ("imu", "truth", "write") and fraction done in [0, 1].
+using ProgressFn = std::function<void(const std::string& stage, double fraction)>;
+
+// Builds the shot in memory. Fails on invalid options or an unknown scenario.
+Result<SynthShot> BuildSynthShot(const SynthOptions& options, const ProgressFn& progress = {});
+
+// The kdi.bin image of a simulation (FORMATS.md): magic, then one record per
+// kept poll (u32 frame, u16 L, response).
+std::vector<uint8_t> EncodeKdiBin(const ImuSimulation& imu);
+
+// Writes the shot folder (creates `dir` and dir/truth). Errors name the file.
+Status WriteSynthShot(const std::string& dir, const SynthShot& shot,
+                      const ProgressFn& progress = {});
+
+// BuildSynthShot + WriteSynthShot.
+Status GenerateSynthShot(const SynthOptions& options, const std::string& dir,
+                         const ProgressFn& progress = {});
+
+}  // namespace pt::synth

@@ -1,0 +1,128 @@
+// Body trajectories with exact derivatives, for the synthetic-shot generator.
+//
+// A trajectory gives, at any time t (seconds on the lens clock, zero at the
+// first Kdi poll), the pose of the body (IMU) frame B in the world W (z up)
+// and its exact time derivatives:
+//   R_W_B(t), p_W_B(t)           pose (p_W = R_W_B p_B + p_W_B), m
+//   v_W = dp/dt, a_W = d2p/dt2   m/s, m/s^2, in W
+//   omega_B: dR/dt = R hat(omega_B)   body angular rate, rad/s, in B
+//   alpha_B = d omega_B / dt          body angular acceleration, rad/s^2
+// The ideal IMU follows from these (IdealImu): gyro = omega_B, accelerometer
+// = specific force f_B = R_W_B^T (a_W - g), g = (0, 0, -9.80665) m/s^2.
+//
+// ParametricTrajectory builds R_W_B from a chain of rotations about fixed
+// BODY axes, R_W_B(t) = R_W_B0 Exp(u_1 th_1(t)) ... Exp(u_n th_n(t)), and the
+// position from three scalar profiles; every scalar profile is a sum of
+// analytic terms (constant, minimum-jerk steps, sinusoids), so all
+// derivatives are exact. For that chain (A_i = Exp(u_i th_i), Q_i = A_{i+1}
+// ... A_n, Q_n = I):
+//   omega_B = sum_i Q_i^T u_i th_i'
+//   alpha_B = sum_i Q_i^T u_i th_i'' - w_i x (Q_i^T u_i th_i'),
+//   w_i = sum_{j>i} Q_j^T u_j th_j'   (the body rate of Q_i),
+// from (Q^T)' = -hat(w) Q^T for Q' = Q hat(w).
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+#include "lie/se3.h"
+#include "lie/so3.h"
+
+namespace pt::synth {
+
+// A scalar and its first two time derivatives.
+struct ScalarJet {
+  double v = 0, d1 = 0, d2 = 0;
+};
+
+// Minimum-jerk (quintic) step from 0 to 1 over tau in [0, 1]:
+//   s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5, s' = 30 tau^2 (1 - tau)^2,
+//   s'' = 60 tau (1 - tau) (1 - 2 tau)   (derivatives with respect to tau).
+// Rate and acceleration are zero at both ends, so a chain of steps and rests
+// has a continuous angular rate and angular acceleration. Clamped outside
+// [0, 1] (s = 0 before, 1 after, derivatives 0). Returns {s, s', s''}.
+template <class T>
+std::array<T, 3> MinimumJerkStep(const T& tau) {
+  if (!(tau > T(0))) return {T(0), T(0), T(0)};
+  if (!(tau < T(1))) return {T(1), T(0), T(0)};
+  const T t2 = tau * tau, t3 = t2 * tau;
+  const T om = T(1) - tau;
+  return {t3 * (T(10) - T(15) * tau + T(6) * t2), T(30) * t2 * om * om,
+          T(60) * tau * om * (T(1) - T(2) * tau)};
+}
+
+// A scalar function of time: a constant plus minimum-jerk steps plus
+// sinusoids, each with exact derivatives.
+class ScalarProfile {
+ public:
+  ScalarProfile() = default;
+  explicit ScalarProfile(double constant) : constant_(constant) {}
+
+  ScalarProfile& AddConstant(double c);
+  // 0 before t0, `amplitude` after t1 (t1 > t0), minimum-jerk in between.
+  ScalarProfile& AddStep(double t0, double t1, double amplitude);
+  // amplitude * sin(2 pi freq_hz t + phase_rad).
+  ScalarProfile& AddSinusoid(double amplitude, double freq_hz, double phase_rad);
+
+  ScalarJet Eval(double t) const;
+
+ private:
+  struct Step {
+    double t0, t1, amplitude;
+  };
+  struct Sinusoid {
+    double amplitude, freq_hz, phase_rad;
+  };
+  double constant_ = 0;
+  std::vector<Step> steps_;
+  std::vector<Sinusoid> sinusoids_;
+};
+
+struct BodyState {
+  double t = 0;                                       // s
+  SO3d R_W_B;                                         // orientation
+  Eigen::Vector3d p_W_B = Eigen::Vector3d::Zero();    // m
+  Eigen::Vector3d v_W = Eigen::Vector3d::Zero();      // m/s
+  Eigen::Vector3d a_W = Eigen::Vector3d::Zero();      // m/s^2
+  Eigen::Vector3d omega_B = Eigen::Vector3d::Zero();  // rad/s
+  Eigen::Vector3d alpha_B = Eigen::Vector3d::Zero();  // rad/s^2
+
+  SE3d T_W_B() const { return SE3d(R_W_B, p_W_B); }
+};
+
+// The abstract trajectory: scenarios implement At().
+class BodyTrajectory {
+ public:
+  virtual ~BodyTrajectory() = default;
+  virtual BodyState At(double t) const = 0;
+};
+
+// One link of the orientation chain: a rotation of angle(t) rad about a fixed
+// unit axis expressed in the body frame B (the lens's own axis).
+struct AxisRotation {
+  Eigen::Vector3d axis_B = Eigen::Vector3d::UnitZ();
+  ScalarProfile angle;
+};
+
+class ParametricTrajectory : public BodyTrajectory {
+ public:
+  // Axes are normalised; a zero axis is a broken precondition (throws).
+  ParametricTrajectory(const SO3d& R_W_B0, std::vector<AxisRotation> chain,
+                       std::array<ScalarProfile, 3> p_W_B);
+  BodyState At(double t) const override;
+
+ private:
+  SO3d R_W_B0_;
+  std::vector<AxisRotation> chain_;
+  std::array<ScalarProfile, 3> p_W_B_;
+};
+
+// The noise-free IMU at a body state (seed section 2.1: specific force and
+// angular rate in B): accel = R_W_B^T (a_W - g) m/s^2, gyro = omega_B rad/s.
+struct IdealImu {
+  Eigen::Vector3d accel, gyro;
+};
+IdealImu IdealImuAt(const BodyState& s);
+
+}  // namespace pt::synth
