@@ -1,0 +1,16 @@
+# One Google Benchmark executable per bench/<name>_bench.cc, named bench_<name>,
+# linked to every module library that exists.
+file(GLOB pt_benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cc)
+foreach(b ${pt_benches})
+  get_filename_component(n ${b} NAME_WE)
+  string(REGEX REPLACE "_bench$" "" n ${n})
+  add_executable(bench_${n} ${b})
+  target_include_directories(bench_${n} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(bench_${n} PRIVATE benchmark::benchmark benchmark::benchmark_main)
+  target_compile_definitions(bench_${n} PRIVATE PT_SHARED_DIR="${PT_SHARED_DIR}")
+  foreach(lib pt_core pt_lie pt_imu pt_lensmodel pt_imageio pt_synth pt_tracker pt_solver)
+    if(TARGET ${lib})
+      target_link_libraries(bench_${n} PRIVATE ${lib})
+    endif()
+  endforeach()
+endforeach()
