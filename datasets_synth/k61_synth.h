@@ -53,10 +53,10 @@ struct SynthK61 {
 };
 
 // How the synthetic calibration is drawn. Defaults: an S7/i-like lens,
-// accelerometer +-4 g in int16 (1.18e-3 m/s^2 per LSB), gyro 3.1e-4 rad/s per
+// accelerometer +-4 g in int16 (1.2e-3 m/s^2 per LSB), gyro 3.1e-4 rad/s per
 // LSB (+-10 rad/s), magnetometer 1.4e-8 T per LSB.
 struct K61SynthOptions {
-  double accel_scale = 1.18e-3;      // m/s^2 per LSB
+  double accel_scale = 1.2e-3;       // m/s^2 per LSB
   double gyro_scale = 3.1e-4;        // rad/s per LSB
   double mag_scale = 1.4e-8;         // T per LSB
   double scale_sigma_rel = 0.01;     // per-axis scale spread (relative)
