@@ -1,0 +1,59 @@
+#include "lensmodel/stmap.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "lensmodel/parallel_rows.h"
+
+namespace pt {
+
+StMap ComputeStMap(const CookeCamera& camera, StMapKind kind, int threads) {
+  StMap map;
+  const int W = camera.width(), H = camera.height();
+  map.width = W;
+  map.height = H;
+  map.rgba.assign(size_t(W) * size_t(H) * 4, 0.0f);
+  const double valid_r2 = camera.valid_radius_d() * camera.valid_radius_d();
+  // Per band: invalid count and max displacement, merged after the join.
+  struct BandStats {
+    int64_t invalid = 0;
+    double max_disp = 0;
+  };
+  std::vector<BandStats> rows(static_cast<size_t>(H));
+  ParallelRows(H, threads, [&](int row_begin, int row_end) {
+    for (int j = row_begin; j < row_end; ++j) {
+      BandStats& st = rows[size_t(j)];
+      float* out = map.rgba.data() + size_t(j) * size_t(W) * 4;
+      for (int i = 0; i < W; ++i, out += 4) {
+        const Eigen::Vector2d q{double(i), double(j)};
+        Eigen::Vector2d src;
+        bool ok;
+        if (kind == StMapKind::kUndistort) {
+          ok = camera.DistortPixel(q, &src);
+        } else {
+          ok = camera.PixelToD(q).squaredNorm() <= valid_r2;
+          src = camera.UndistortPixel(q);
+        }
+        ok = ok && src.allFinite();
+        if (!ok) {
+          out[0] = out[1] = kInvalidStValue;
+          out[2] = out[3] = 0.0f;
+          ++st.invalid;
+          continue;
+        }
+        out[0] = float(PixelToStS(src.x(), W));
+        out[1] = float(PixelToStT(src.y(), H));
+        out[2] = 0.0f;
+        out[3] = 1.0f;
+        st.max_disp = std::max(st.max_disp, (src - q).norm());
+      }
+    }
+  });
+  for (const BandStats& st : rows) {
+    map.invalid_pixels += st.invalid;
+    map.max_displacement_px = std::max(map.max_displacement_px, st.max_disp);
+  }
+  return map;
+}
+
+}  // namespace pt

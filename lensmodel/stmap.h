@@ -1,0 +1,67 @@
+// ST maps in Nuke's STMap convention, so that a compositor can undistort and
+// redistort a plate with the lens's exact per-frame model (seed sections
+// 13-17 through CookeCamera). docs/stmap.md has the full description.
+//
+// Coordinates. pupiltrack pixel frame P: origin at the CENTRE of the top-left
+// pixel, x right, y down (pixel (i, j) is the pixel in column i, row j from
+// the top). Nuke: origin at the BOTTOM-left CORNER of the image, y up, pixel
+// centres at +0.5, and STMap's (s, t) are those coordinates divided by the
+// image width W and height H. Hence, for a position (u, v) in P:
+//   s = (u + 0.5) / W,        t = (H - 0.5 - v) / H = 1 - (v + 0.5) / H,
+// and back: u = s W - 0.5,    v = H - 0.5 - t H.
+// The map is an image with the same W x H pixel grid, stored top row first
+// (EXR line order): map pixel (i, j) holds the (s, t) for output pixel (i, j).
+//
+// The undistorted image: same W x H pixel grid, same lens centre and same
+// principal distance as the plate (CookeCamera::UndistortPixel /
+// DistortPixel): a pinhole image whose principal point is the lens centre's
+// pixel and whose focal length is f / pitch pixels. No rescaling: content
+// pushed outside the frame by the correction is cropped, and undistorted
+// pixels whose source lies outside the plate sample outside [0, 1].
+//
+// Maps:
+//   kUndistort: for each output (undistorted) pixel q, where to sample the
+//     distorted plate: s, t of Distort(q) (the Newton inverse of the
+//     correction). Invalid where the inverse fails (outside the valid region
+//     of the correction, lensmodel/distortion.h).
+//   kRedistort: for each output (distorted) pixel p, where to sample the
+//     undistorted image: s, t of Correct(p) (closed form). Invalid where p
+//     lies outside the valid radius of the correction (|d| > valid_radius_d).
+//
+// Channels (4 floats per pixel): R = s, G = t, B = 0, A = 1 for a valid pixel;
+// an invalid pixel has R = G = kInvalidStValue (-1, far outside [0, 1]) and
+// A = 0. (Not NaN: NaN propagates through Nuke's filters and merges.)
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "lensmodel/camera.h"
+
+namespace pt {
+
+enum class StMapKind { kUndistort, kRedistort };
+
+constexpr float kInvalidStValue = -1.0f;
+
+// P pixel coordinates <-> Nuke STMap (s, t) for an image W x H.
+inline double PixelToStS(double u, int width) { return (u + 0.5) / width; }
+inline double PixelToStT(double v, int height) { return (height - 0.5 - v) / height; }
+inline double StSToPixel(double s, int width) { return s * width - 0.5; }
+inline double StTToPixel(double t, int height) { return height - 0.5 - t * height; }
+
+struct StMap {
+  int width = 0, height = 0;
+  // Interleaved R, G, B, A per pixel, row-major, top row first.
+  std::vector<float> rgba;
+  int64_t invalid_pixels = 0;
+  // Largest |displacement| (pixels) between an output pixel and where it
+  // samples, over valid pixels.
+  double max_displacement_px = 0;
+};
+
+// Computes the map for `camera` (its width x height grid) on up to `threads`
+// threads (0: hardware concurrency).
+StMap ComputeStMap(const CookeCamera& camera, StMapKind kind, int threads = 0);
+
+}  // namespace pt
