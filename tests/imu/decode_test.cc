@@ -187,6 +187,30 @@ TEST(DecodeImu, DroppedPolls) {
   }
 }
 
+// A dropped poll whose bursts the lens keeps and delivers with the next
+// poll: the older bursts pass the age check (j-th older within (j + 1) x the
+// bound), no burst gap, every sample time equals the undamaged decode.
+TEST(DecodeImu, DroppedPollBurstsDeliveredLater) {
+  SynthSpec spec;
+  const SynthLog truth = MakeSynthLog(spec);
+  const DecodedImu full = Decode(Reparse(truth.records));
+  std::vector<KdiRecord> recs = truth.records;
+  for (int k : {70, 30}) {  // two separate drops, later index first
+    auto& next = recs[size_t(k) + 1].bursts;
+    next.insert(next.begin(), recs[size_t(k)].bursts.begin(), recs[size_t(k)].bursts.end());
+    recs.erase(recs.begin() + k);
+  }
+  const DecodedImu d = Decode(Reparse(recs));
+  ExpectPollTimes(d, truth, spec.first_frame);
+  EXPECT_EQ(d.report.dropped_polls, 2);
+  EXPECT_TRUE(d.report.rejected.empty());
+  EXPECT_TRUE(d.report.burst_gaps.empty());
+  ASSERT_EQ(d.accel.size(), full.accel.size());
+  ASSERT_EQ(d.gyro.size(), full.gyro.size());
+  for (size_t i = 0; i < d.accel.size(); ++i) EXPECT_EQ(d.accel[i].t_ns, full.accel[i].t_ns);
+  for (size_t i = 0; i < d.gyro.size(); ++i) EXPECT_EQ(d.gyro[i].t_ns, full.gyro[i].t_ns);
+}
+
 // Gaps longer than one wrap (0.437 s) and sequence gaps of 256 and more,
 // with a lens clock drifting 80 ppm against the frames: poll times exact.
 TEST(DecodeImu, GapsLongerThanOneWrap) {
