@@ -80,15 +80,29 @@ void Setup(CLI::App& app) {
     if (!options.Check(&why)) pt::cli::Fail("synth", why, 2);
 
     const auto start = std::chrono::steady_clock::now();
+    // Progress on stderr: each stage's start and end, and a percentage every
+    // 10% once a run has taken more than a second.
     std::string last_stage;
+    int last_decile = 0;
     pt::synth::ProgressFn progress;
     if (!args->quiet) {
-      progress = [&last_stage](const std::string& stage, double fraction) {
+      progress = [&](const std::string& stage, double fraction) {
         if (stage != last_stage) {
-          std::cerr << "synth: " << stage << "..." << (fraction >= 1.0 ? " done\n" : "\n");
+          std::cerr << "synth: " << stage << "...\n";
           last_stage = stage;
-        } else if (fraction >= 1.0) {
+          last_decile = 0;
+        }
+        if (fraction >= 1.0) {
           std::cerr << "synth: " << stage << " done\n";
+          last_decile = 10;
+          return;
+        }
+        const int decile = int(fraction * 10);
+        const double secs =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        if (decile > last_decile && secs > 1.0) {
+          std::cerr << "synth: " << stage << " " << decile * 10 << "%\n";
+          last_decile = decile;
         }
       };
     }

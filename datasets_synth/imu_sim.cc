@@ -99,7 +99,8 @@ int DeliveringPoll(double t_last, double T) {
 }  // namespace
 
 ImuSimulation SimulateImu(const BodyTrajectory& trajectory, const PollSchedule& schedule,
-                          const ImuSimOptions& o, const SynthK61& k61, Rng& rng) {
+                          const ImuSimOptions& o, const SynthK61& k61, Rng& rng,
+                          const std::function<void(double)>& progress) {
   if (!o.Check()) throw std::invalid_argument("SimulateImu: ImuSimOptions::Check() failed");
   if (schedule.n_polls < 1 || !(schedule.interval_s > 0)) {
     throw std::invalid_argument("SimulateImu: need at least one poll and a positive interval");
@@ -151,6 +152,9 @@ ImuSimulation SimulateImu(const BodyTrajectory& trajectory, const PollSchedule& 
     std::vector<SimSample>& out = sim.samples[size_t(s)];
     double t_prev = 0;
     for (long long b = b0; b <= b1; ++b) {
+      if (progress && (b - b0) % 512 == 0) {
+        progress(0.5 * s + 0.5 * double(b - b0) / double(std::max(1LL, b1 - b0 + 1)));
+      }
       SimBurst burst;
       burst.sensor = s;
       burst.first = out.size();

@@ -36,6 +36,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "datasets_synth/k61_synth.h"
@@ -162,7 +163,9 @@ uint16_t TimeToTicks(double t, uint16_t tick0);
 // calibration (the one written). Precondition (throws std::invalid_argument):
 // options.Check() and n_polls >= 1. Gyro inversion failure throws
 // std::runtime_error (it cannot happen for finite rates).
+// `progress` (optional) receives the fraction done, every few thousand samples.
 ImuSimulation SimulateImu(const BodyTrajectory& trajectory, const PollSchedule& schedule,
-                          const ImuSimOptions& options, const SynthK61& k61, Rng& rng);
+                          const ImuSimOptions& options, const SynthK61& k61, Rng& rng,
+                          const std::function<void(double)>& progress = {});
 
 }  // namespace pt::synth

@@ -84,8 +84,8 @@ const std::vector<ScenarioInfo>& Scenarios() {
   static const std::vector<ScenarioInfo> kScenarios = {
       {"cooke_example",
        "seed section 6: FP x up, then -90 deg about FP z, x, y with 2 s rests; static "
-       "position; 300 frames",
-       300, &BuildCookeExample},
+       "position; 12.5 s (300 frames at 24 fps)",
+       12.5, &BuildCookeExample},
   };
   return kScenarios;
 }

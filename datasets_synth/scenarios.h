@@ -8,7 +8,7 @@
 // after, rotations of 1.5 s with a minimum-jerk profile (continuous rate and
 // angular acceleration), B origin fixed at (0, 0, 1.2) m. At the start the
 // lens looks along W +y with FP y along W -x (the orientation the
-// independent sample shot uses). Default 300 frames at 24 fps (12.5 s); for
+// independent sample shot uses). Default 12.5 s (300 frames at 24 fps); for
 // another frame count the whole timeline is scaled to (frames / fps) s.
 #pragma once
 
@@ -42,8 +42,8 @@ struct ScenarioSetup {
 
 struct ScenarioInfo {
   std::string name;
-  std::string summary;  // one line for --help
-  int default_frames = 0;
+  std::string summary;            // one line for --help
+  double default_duration_s = 0;  // default frames = round(duration fps)
   ScenarioSetup (*build)(const ScenarioContext& context, Rng& rng) = nullptr;
 };
 

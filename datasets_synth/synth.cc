@@ -1,5 +1,6 @@
 #include "datasets_synth/synth.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace pt::synth {
@@ -49,7 +50,9 @@ Result<SynthShot> BuildSynthShot(const SynthOptions& options, const ProgressFn& 
 
   SynthShot shot;
   shot.options = options;
-  if (shot.options.frames == 0) shot.options.frames = scenario.default_frames;
+  if (shot.options.frames == 0) {
+    shot.options.frames = std::max(1, int(std::lround(scenario.default_duration_s * options.fps)));
+  }
   const int n = shot.options.frames;
 
   // Root generator and its children, in a fixed order.
@@ -91,7 +94,8 @@ Result<SynthShot> BuildSynthShot(const SynthOptions& options, const ProgressFn& 
   shot.scenario_json = setup.details_json;
 
   Report(progress, "imu", 0.0);
-  shot.imu = SimulateImu(*setup.trajectory, shot.schedule, options.imu, shot.k61, imu_rng);
+  shot.imu = SimulateImu(*setup.trajectory, shot.schedule, options.imu, shot.k61, imu_rng,
+                         [&](double f) { Report(progress, "imu", f); });
   Report(progress, "imu", 1.0);
 
   shot.frames.resize(size_t(n));
