@@ -19,6 +19,7 @@ struct SynthArgs {
   double drift_ppm = -11.0;
   double td_ms = 2.8;
   std::vector<int> drop_polls;
+  bool carry_over = false;
   bool quiet = false;
 };
 
@@ -66,6 +67,8 @@ void Setup(CLI::App& app) {
                   "0-based poll indices whose kdi.bin record is left out (dropped polls, for "
                   "decoder tests; poll 0 cannot be dropped)")
       ->delimiter(',');
+  cmd->add_flag("--drop-keeps-bursts", args->carry_over,
+                "a dropped poll's bursts are delivered by the next poll (default: lost with it)");
   cmd->add_flag("-q,--quiet", args->quiet, "no progress or summary output");
   cmd->callback([args]() {
     pt::synth::SynthOptions options;
@@ -76,6 +79,7 @@ void Setup(CLI::App& app) {
     options.clock_drift_ppm = args->drift_ppm;
     options.td_s = args->td_ms * 1e-3;
     options.drop_polls = args->drop_polls;
+    options.dropped_bursts_carry_over = args->carry_over;
     std::string why;
     if (!options.Check(&why)) pt::cli::Fail("synth", why, 2);
 

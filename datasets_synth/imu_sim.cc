@@ -179,7 +179,10 @@ ImuSimulation SimulateImu(const BodyTrajectory& trajectory, const PollSchedule& 
       }
       burst.t_last = out.back().t;
       burst.ticks = TimeToTicks(burst.t_last, schedule.tick0);
-      const int k = DeliveringPoll(burst.t_last, T);
+      int k = DeliveringPoll(burst.t_last, T);
+      if (schedule.dropped_bursts_carry_over) {
+        while (k >= 0 && k < n_polls && sim.polls[size_t(k)].dropped) ++k;
+      }
       burst.poll = (k >= 0 && k < n_polls && !sim.polls[size_t(k)].dropped) ? k : -1;
       for (size_t j = burst.first; j < out.size(); ++j) out[j].poll = burst.poll;
       if (burst.poll >= 0) st.n_delivered += kSamplesPerBurst;

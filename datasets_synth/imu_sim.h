@@ -30,7 +30,8 @@
 // their samples have negative times). Within a response, bursts are in
 // time order (both sensors merged). Ticks: (round(t 150000) + tick0) mod
 // 65536. Sequence numbers seq0 + k (mod 256); frame numbers first_frame + k.
-// A dropped poll writes no record; its bursts are lost (poll = -1 in truth).
+// A dropped poll writes no record; its bursts are lost (poll = -1 in truth),
+// or, with PollSchedule::dropped_bursts_carry_over, delivered by the next kept poll.
 #pragma once
 
 #include <Eigen/Core>
@@ -154,6 +155,9 @@ struct PollSchedule {
   uint16_t tick0 = 0;
   uint8_t seq0 = 0;
   std::vector<int> dropped;  // poll indices whose record is not written
+  // false: the bursts of a dropped poll are lost (its response was lost);
+  // true: the lens keeps them and the next kept poll delivers them.
+  bool dropped_bursts_carry_over = false;
 };
 
 // Ticks of a lens-clock time: (round(t 150000) + tick0) mod 65536.

@@ -108,6 +108,8 @@ nlohmann::json ParamsJson(const SynthShot& shot) {
   j["seq0"] = shot.schedule.seq0;
   j["tick_note"] = "timestamp = (round(t_s * 150000) + tick0) mod 65536";
   j["dropped_polls"] = o.drop_polls;
+  j["dropped_polls_bursts"] =
+      o.dropped_bursts_carry_over ? "delivered by the next kept poll" : "lost";
   j["shutter"] = "global (whole frame at time_s)";
 
   nlohmann::json imu;

@@ -76,6 +76,7 @@ Result<SynthShot> BuildSynthShot(const SynthOptions& options, const ProgressFn& 
   shot.schedule.tick0 = uint16_t(UniformInt(clock_rng, 65536));
   shot.schedule.seq0 = uint8_t(UniformInt(clock_rng, 256));
   shot.schedule.dropped = options.drop_polls;
+  shot.schedule.dropped_bursts_carry_over = options.dropped_bursts_carry_over;
 
   shot.k61 = MakeSyntheticK61(options.k61, k61_rng).RoundedToFloat32();
   shot.lens = options.lens.RoundedToFloat32();

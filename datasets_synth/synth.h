@@ -41,8 +41,11 @@ struct SynthOptions {
   ImuSimOptions imu;
   K61SynthOptions k61;
   // 0-based poll indices whose kdi.bin record is not written (a dropped
-  // poll: the sequence number still advances; its bursts are lost).
+  // poll: the sequence number still advances; its bursts are lost unless
+  // dropped_bursts_carry_over).
   std::vector<int> drop_polls;
+  // true: the lens keeps a dropped poll's bursts for the next poll.
+  bool dropped_bursts_carry_over = false;
 
   // True if every value is usable; *why (if given) names the first problem.
   bool Check(std::string* why = nullptr) const;

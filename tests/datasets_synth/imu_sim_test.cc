@@ -140,6 +140,22 @@ TEST(SimulateImu, BurstsAreDeliveredByTheNextPollWithTheirTicks) {
   }
 }
 
+TEST(SimulateImu, DroppedPollBurstsCarryOverToTheNextKeptPoll) {
+  SynthOptions o;
+  o.seed = 25;
+  o.drop_polls = {7, 8};
+  o.dropped_bursts_carry_over = true;
+  auto shot = BuildSynthShot(o);
+  ASSERT_TRUE(shot.ok());
+  const double T = shot->schedule.interval_s;
+  for (const SimBurst& b : shot->imu.bursts) {
+    const int k = int(std::ceil(b.t_last / T - 1e-12));
+    EXPECT_EQ(b.poll, (k == 7 || k == 8) ? 9 : k);
+  }
+  EXPECT_TRUE(shot->imu.polls[7].bursts.empty());
+  EXPECT_GE(shot->imu.polls[9].bursts.size(), 6u);  // three polls' worth
+}
+
 TEST(EncodeKdiBin, DecoderReaderSeesEveryField) {
   const SynthShot shot = BuildDefault(24, {5, 6});
   const std::vector<uint8_t> bytes = EncodeKdiBin(shot.imu);

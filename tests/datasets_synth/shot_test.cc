@@ -85,6 +85,22 @@ TEST(SynthShot, DroppedPollsStillConformExceptTheSequenceGap) {
   ASSERT_TRUE(imu.ok()) << imu.error();
   EXPECT_EQ(imu->report.dropped_polls, 3);
   EXPECT_EQ(imu->polls.size(), 45u);
+
+  // The lens may instead keep the bursts for the next poll: nothing is lost,
+  // the decoder accepts the older bursts, and every true sample is decoded.
+  o.dropped_bursts_carry_over = true;
+  const std::string dir2 = Generate("drop_carry", o);
+  auto shot = BuildSynthShot(o);
+  ASSERT_TRUE(shot.ok());
+  size_t lost = 0;
+  for (const SimBurst& b : shot->imu.bursts) lost += b.poll < 0 ? 1 : 0;
+  EXPECT_EQ(lost, 0u);
+  auto imu2 = DecodeShotImu(dir2);
+  ASSERT_TRUE(imu2.ok()) << imu2.error();
+  EXPECT_EQ(imu2->report.dropped_polls, 3);
+  EXPECT_TRUE(imu2->report.rejected.empty());
+  EXPECT_EQ(imu2->accel.size(), shot->imu.samples[0].size());
+  EXPECT_EQ(imu2->gyro.size(), shot->imu.samples[1].size());
 }
 
 TEST(SynthShot, SameSeedSameBytesDifferentSeedDifferent) {
