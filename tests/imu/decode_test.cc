@@ -326,10 +326,17 @@ TEST(DecodeImu, AgeCheckFailureTooOld) {
   EXPECT_EQ(d.gyro.size(), full.gyro.size());
   ASSERT_EQ(d.report.burst_gaps.size(), 1u);
   EXPECT_EQ(d.report.burst_gaps[0].sensor, 0);
+  // The report names the file and the burst's byte offset.
   bool warned = false;
-  for (const auto& w : d.report.warnings)
-    warned |= w.find("byte " + std::to_string(d.report.rejected[0].offset)) != std::string::npos;
+  for (const auto& w : d.report.warnings) {
+    warned |= w.rfind("kdi.bin: ", 0) == 0 &&
+              w.find("byte " + std::to_string(d.report.rejected[0].offset)) != std::string::npos;
+  }
   EXPECT_TRUE(warned);
+  const std::string text = FormatDecodeReport(d);
+  EXPECT_NE(text.find("byte " + std::to_string(d.report.rejected[0].offset) + ": accel burst"),
+            std::string::npos)
+      << text;
 }
 
 // A whole-wrap slip: the burst's timestamp is a little AFTER its poll (an
@@ -453,6 +460,23 @@ TEST(DecodeImu, Errors) {
   EXPECT_NE(d.error().find("shot/kdi.bin: byte " + std::to_string(bad.records[31].offset) + ":"),
             std::string::npos)
       << d.error();
+}
+
+TEST(DecodeImu, ShotFolderErrorsNameTheFile) {
+  const std::string dir = testing::ScratchDir("imudec_shot_errors");
+  auto d = DecodeShotImu(dir);
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.error().find(dir + "/shot.json"), std::string::npos) << d.error();
+  // A complete shot folder but without kdi.bin.
+  for (const char* f : {"shot.json", "lens_k61.bin"}) {
+    std::filesystem::copy_file(SampleShot("handheld_48") + "/" + f, dir + "/" + f);
+  }
+  d = DecodeShotImu(dir);
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.error().find(dir + "/kdi.bin"), std::string::npos) << d.error();
+  std::filesystem::copy_file(SampleShot("handheld_48") + "/kdi.bin", dir + "/kdi.bin");
+  d = DecodeShotImu(dir);
+  EXPECT_TRUE(d.ok()) << d.error();
 }
 
 TEST(DecodeImu, PollAndFrameTimeLookup) {
