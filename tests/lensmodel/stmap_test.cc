@@ -190,7 +190,7 @@ TEST(StMap, UndistortThenRedistortIsTheIdentityOnASampleShot) {
   EXPECT_LE(worst_b, tol) << "tolerance " << tol;
   // The float32 storage alone allows 2^-25 W = 5.7e-5 px per map at W = 1920,
   // so two stored maps can be 1.1e-4 px apart; the round trip of the values
-  // before storage (double) is the one held to 1e-4 px (and is far tighter).
+  // before storage (double) meets the 1e-4 px requirement by far.
   double worst_exact = 0;
   for (int j = 0; j < H; j += 7) {
     for (int i = 0; i < W; i += 7) {
@@ -199,7 +199,7 @@ TEST(StMap, UndistortThenRedistortIsTheIdentityOnASampleShot) {
       worst_exact = std::max(worst_exact, (p - Eigen::Vector2d(i, j)).cwiseAbs().maxCoeff());
     }
   }
-  EXPECT_LT(worst_exact, 1e-4);
+  EXPECT_LT(worst_exact, 1e-6);  // Newton stops at 1e-12 D units = 1.4e-9 px
   std::printf(
       "round trip through the float32 maps: worst %.3g / %.3g px (tolerance %.3g); "
       "in double %.3g px\n",

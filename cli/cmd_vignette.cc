@@ -1,0 +1,87 @@
+// pupiltrack vignette SHOT --frame N -o FILE.exr: the shading model's
+// vignetting map v at one frame, as a 32-bit float EXR.
+#include <algorithm>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "cli/command.h"
+#include "imageio/image_io.h"
+#include "lensmodel/shading.h"
+#include "lensmodel/shot_lens.h"
+
+namespace {
+
+struct VignetteArgs {
+  std::string shot;
+  long long frame = 0;
+  std::string output;
+  double tstop = 0;  // 0: the frame's T-stop from frames.csv
+  int threads = 0;
+};
+
+void Setup(CLI::App& app) {
+  auto args = std::make_shared<VignetteArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "vignette",
+      "Write the lens's vignetting map v (seed sections 8-10) at one frame as a 32-bit\n"
+      "float EXR with v in R, G and B: the light at each pixel relative to the lens\n"
+      "centre with the iris stopped down (1 = no falloff). Multiply a CG render by it\n"
+      "to match the plate's shading; divide the plate by it to flatten it (see\n"
+      "'pupiltrack devignette'). Reads shot.json (image size, pixel pitch, lens type),\n"
+      "lens_shading.bin (12 spherical / 19 anamorphic KKi values), lens_distortion.bin\n"
+      "and the frame's row of frames.csv: the focus gives the lens centre (cx, cy), the\n"
+      "T-stop the iris a = 1 / T. Position x is the distance from the lens centre in\n"
+      "mm over r0 (spherical) or w0 / 2 (anamorphic). Exit code 1 when a file is\n"
+      "missing or malformed (the message names file and position) or the frame is not\n"
+      "in frames.csv. Conventions: docs/shading.md.");
+  cmd->add_option("SHOT", args->shot,
+                  "shot folder (shot.json, lens_shading.bin, lens_distortion.bin, frames.csv)")
+      ->required();
+  cmd->add_option("-f,--frame", args->frame, "video frame number (column 'frame' of frames.csv)")
+      ->required();
+  cmd->add_option("-o,--output", args->output, "output EXR file (32-bit float, R = G = B = v)")
+      ->required();
+  cmd->add_option("--tstop", args->tstop, "use this T-stop instead of the frame's")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--threads", args->threads, "worker threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->callback([args]() {
+    const char* kCmd = "vignette";
+    auto format = pt::FormatFromExtension(args->output);
+    if (!format.ok()) pt::cli::Fail(kCmd, format.error());
+    if (*format != pt::ImageFormat::kExr) {
+      pt::cli::Fail(kCmd, args->output + ": the vignetting map is written as .exr (float)");
+    }
+    auto shading = pt::LoadShotShading(args->shot);
+    if (!shading.ok()) pt::cli::Fail(kCmd, shading.error());
+    auto shot = pt::ShotLens::Load(args->shot);
+    if (!shot.ok()) pt::cli::Fail(kCmd, shot.error());
+    auto row = shot->LensRowForFrame(args->frame);
+    if (!row.ok()) pt::cli::Fail(kCmd, row.error());
+    auto params = shot->ParamsAtFrame(args->frame);
+    if (!params.ok()) pt::cli::Fail(kCmd, params.error());
+    const pt::ShotManifest& m = shot->manifest();
+    const double tstop = args->tstop > 0 ? args->tstop : row->tstop;
+    const pt::VignetteGrid grid{m.width, m.height, m.pixel_pitch_mm, params->cx_mm, params->cy_mm};
+    const std::vector<float> v = pt::VignettingMap(*shading, grid, tstop, args->threads);
+    pt::Image im = pt::Image::Make(m.width, m.height, 3, pt::PixelDepth::kF32);
+    for (size_t p = 0; p < v.size(); ++p) {
+      std::fill_n(im.f32.begin() + std::ptrdiff_t(3 * p), 3, v[p]);
+    }
+    pt::Status st = pt::WriteExr(args->output, im);
+    if (!st.ok()) pt::cli::Fail(kCmd, st.error());
+    const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+    std::cout << "wrote " << args->output << ": " << m.width << "x" << m.height
+              << " float32 RGB vignetting map, frame " << args->frame << ", "
+              << pt::LensTypeName(shading->type()) << " lens, T" << tstop
+              << " (iris a = " << 1.0 / tstop << "), focus " << row->focus_mm
+              << " mm, lens centre (" << params->cx_mm << ", " << params->cy_mm
+              << ") mm from the image centre\n"
+              << "v: min " << *lo << ", max " << *hi << "\n";
+  });
+}
+
+}  // namespace
+
+PT_REGISTER_COMMAND(60, Setup);

@@ -1,0 +1,117 @@
+// `pupiltrack stmap`: runs the built executable (popen) on a sample shot;
+// the EXRs must hold the library's maps for that frame in Nuke's convention;
+// and the errors.
+#include "lensmodel/stmap.h"
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "imageio/image_io.h"
+#include "lensmodel/shading.h"
+#include "lensmodel/shot_lens.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kExe = std::string(PT_BINARY_DIR) + "/pupiltrack";
+const std::string kShot = std::string(PT_SHARED_DIR) + "/reference/sample_shots/handheld_48";
+
+std::string Scratch() {
+  const fs::path p = fs::path(PT_BINARY_DIR) / "test_scratch" / "cli_stmap";
+  fs::create_directories(p);
+  return p.string();
+}
+
+struct RunResult {
+  int code;
+  std::string output;  // stdout and stderr
+};
+
+RunResult Pupiltrack(const std::string& args) {
+  FILE* pipe = popen((kExe + " " + args + " 2>&1").c_str(), "r");
+  if (!pipe) return {-1, "popen failed"};
+  std::string out;
+  char buf[4096];
+  while (size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+TEST(CliStmap, WritesUndistortAndRedistortMaps) {
+  auto shot = pt::ShotLens::Load(kShot);
+  ASSERT_TRUE(shot.ok());
+  auto cam = shot->CameraAtFrame(1020);
+  ASSERT_TRUE(cam.ok());
+  for (bool redistort : {false, true}) {
+    SCOPED_TRACE(redistort ? "redistort" : "undistort");
+    const std::string out = Scratch() + (redistort ? "/r.exr" : "/u.exr");
+    const RunResult r = Pupiltrack("stmap " + kShot + " --frame 1020 -o " + out +
+                                   (redistort ? " --redistort" : ""));
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(r.output.find(redistort ? "redistort ST map" : "undistort ST map"),
+              std::string::npos);
+    auto im = pt::ReadExr(out);
+    ASSERT_TRUE(im.ok()) << im.error();
+    ASSERT_EQ(im->width, 1920);
+    ASSERT_EQ(im->height, 1080);
+    ASSERT_EQ(im->channels, 4);
+    const pt::StMap m = pt::ComputeStMap(
+        *cam, redistort ? pt::StMapKind::kRedistort : pt::StMapKind::kUndistort, 2);
+    EXPECT_EQ(im->f32, m.rgba);
+    // Spot check against the camera: pixel (1800, 100).
+    Eigen::Vector2d src;
+    if (redistort) {
+      src = cam->UndistortPixel({1800, 100});
+    } else {
+      ASSERT_TRUE(cam->DistortPixel({1800, 100}, &src));
+    }
+    const size_t k = (size_t(100) * 1920 + 1800) * 4;
+    EXPECT_NEAR(im->f32[k], (src.x() + 0.5) / 1920, 1e-7);
+    EXPECT_NEAR(im->f32[k + 1], 1 - (src.y() + 0.5) / 1080, 1e-7);
+    EXPECT_EQ(im->f32[k + 3], 1.0f);
+    // A real distortion: that corner pixel moves by more than a pixel.
+    EXPECT_GT((src - Eigen::Vector2d(1800, 100)).norm(), 1.0);
+  }
+}
+
+TEST(CliStmap, Errors) {
+  const std::string out = Scratch() + "/e.exr";
+  RunResult r = Pupiltrack("stmap " + kShot + " --frame 2000 -o " + out);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("frames.csv: frame 2000 not found (frames 1001-1048"), std::string::npos)
+      << r.output;
+  r = Pupiltrack("stmap /no/such/shot --frame 1001 -o " + out);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("/no/such/shot/shot.json: cannot open"), std::string::npos) << r.output;
+  r = Pupiltrack("stmap " + kShot + " --frame 1001 -o " + Scratch() + "/m.png");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("m.png"), std::string::npos) << r.output;
+  r = Pupiltrack("stmap " + kShot + " --frame 1001 -o /no/such/dir/m.exr");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("/no/such/dir/m.exr"), std::string::npos) << r.output;
+  // A damaged lens_distortion.bin: the error names it.
+  const std::string shot = Scratch() + "/badlens";
+  fs::create_directories(shot);
+  for (const char* f : {"shot.json", "frames.csv", "lens_shading.bin"}) {
+    fs::copy_file(kShot + "/" + f, shot + "/" + f, fs::copy_options::overwrite_existing);
+  }
+  {
+    std::FILE* f = std::fopen((shot + "/lens_distortion.bin").c_str(), "wb");
+    std::fputs("short", f);
+    std::fclose(f);
+  }
+  r = Pupiltrack("stmap " + shot + " --frame 1001 -o " + out);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("lens_distortion.bin"), std::string::npos) << r.output;
+  r = Pupiltrack("stmap --help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.output.find("docs/stmap.md"), std::string::npos);
+}
+
+}  // namespace
