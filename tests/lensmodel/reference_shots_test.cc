@@ -53,6 +53,7 @@ TEST_P(ReferenceShot, PerFrameParametersMatchFramesLens) {
   ASSERT_TRUE(shot.ok()) << shot.error();
   const CsvTable t = MustRead(dir() + "truth/frames_lens.csv");
   ASSERT_EQ(t.rows(), shot->frames().size());
+  double max_rel = 0;
   for (size_t r = 0; r < t.rows(); ++r) {
     const long long frame = *t.GetInt(r, "frame");
     auto p = shot->ParamsAtFrame(frame);
@@ -63,6 +64,7 @@ TEST_P(ReferenceShot, PerFrameParametersMatchFramesLens) {
                                                 {"S1", p->S1_mm}, {"S2", p->S2_mm}};
     for (const auto& [name, value] : ours) {
       const double truth = D(t, r, name);
+      max_rel = std::max(max_rel, std::abs(value - truth) / std::abs(truth));
       EXPECT_NEAR(value, truth, 1e-11 * std::abs(truth))
           << GetParam() << " frame " << frame << " " << name;
     }
@@ -70,6 +72,7 @@ TEST_P(ReferenceShot, PerFrameParametersMatchFramesLens) {
     ASSERT_TRUE(row.ok());
     EXPECT_EQ(row->entrance_pupil_mm, D(t, r, "entrance_pupil_mm"));
   }
+  std::printf("%s: frames_lens.csv max relative deviation %.3g\n", GetParam().c_str(), max_rel);
 }
 
 // The lens file holds exactly the float32 values of the writer's coefficients.
@@ -98,6 +101,7 @@ TEST_P(ReferenceShot, BodyToCameraReproducesCameraCsv) {
   const CsvTable body = MustRead(dir() + "truth/body.csv");
   const CsvTable cam = MustRead(dir() + "truth/camera.csv");
   ASSERT_EQ(body.rows(), cam.rows());
+  double max_dt = 0, max_dR = 0;
   for (size_t r = 0; r < body.rows(); ++r) {
     const long long frame = *body.GetInt(r, "frame");
     ASSERT_EQ(frame, *cam.GetInt(r, "frame"));
@@ -105,9 +109,15 @@ TEST_P(ReferenceShot, BodyToCameraReproducesCameraCsv) {
     ASSERT_TRUE(camera.ok()) << camera.error();
     const Eigen::Isometry3d T_W_C = PoseRow(body, r) * camera->T_B_C();
     const Eigen::Isometry3d truth = PoseRow(cam, r);
-    EXPECT_LT((T_W_C.translation() - truth.translation()).norm(), 2e-10) << frame;
-    EXPECT_LT((T_W_C.linear() - truth.linear()).norm(), 1e-11) << frame;
+    const double dt = (T_W_C.translation() - truth.translation()).norm();
+    const double dR = (T_W_C.linear() - truth.linear()).norm();
+    EXPECT_LT(dt, 2e-10) << frame;
+    EXPECT_LT(dR, 1e-11) << frame;
+    max_dt = std::max(max_dt, dt);
+    max_dR = std::max(max_dR, dR);
   }
+  std::printf("%s: T_W_B T_B_C vs camera.csv: max %.3g m, %.3g (rotation)\n", GetParam().c_str(),
+              max_dt, max_dR);
 }
 
 // Every observation of truth/tracks_clean.csv (the noise-free projection;
