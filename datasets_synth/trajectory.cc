@@ -3,8 +3,6 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "core/frames.h"
-
 namespace pt::synth {
 
 ScalarProfile& ScalarProfile::AddConstant(double c) {
@@ -88,7 +86,7 @@ BodyState ParametricTrajectory::At(double t) const {
 IdealImu IdealImuAt(const BodyState& s) {
   IdealImu m;
   m.gyro = s.omega_B;
-  m.accel = s.R_W_B.inverse() * (s.a_W - GravityW());
+  m.accel = SpecificForceB<double>(s.R_W_B.matrix(), s.a_W);
   return m;
 }
 

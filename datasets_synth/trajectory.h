@@ -26,6 +26,7 @@
 #include <array>
 #include <vector>
 
+#include "core/frames.h"
 #include "lie/se3.h"
 #include "lie/so3.h"
 
@@ -118,8 +119,19 @@ class ParametricTrajectory : public BodyTrajectory {
   std::array<ScalarProfile, 3> p_W_B_;
 };
 
-// The noise-free IMU at a body state (seed section 2.1: specific force and
-// angular rate in B): accel = R_W_B^T (a_W - g) m/s^2, gyro = omega_B rad/s.
+// Specific force in B (seed section 2.1: what the accelerometer measures,
+// acceleration minus gravity): f_B = R_W_B^T (a_W - g), m/s^2, with
+// g = (0, 0, -9.80665) m/s^2 in W (z up). At rest f_B is +9.81 m/s^2 along
+// the B-frame up vector.
+template <class T>
+Eigen::Matrix<T, 3, 1> SpecificForceB(const Eigen::Matrix<T, 3, 3>& R_W_B,
+                                      const Eigen::Matrix<T, 3, 1>& a_W) {
+  const Eigen::Matrix<T, 3, 1> g_W(T(0), T(0), T(-kGravity));  // core/frames.h
+  return R_W_B.transpose() * (a_W - g_W);
+}
+
+// The noise-free IMU at a body state: accel = SpecificForceB, gyro = omega_B
+// rad/s.
 struct IdealImu {
   Eigen::Vector3d accel, gyro;
 };
