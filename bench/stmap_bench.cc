@@ -31,7 +31,7 @@ void BM_StMap(benchmark::State& state, pt::StMapKind kind) {
   for (auto _ : state) {
     pt::StMap m = pt::ComputeStMap(cam, kind, threads);
     invalid = m.invalid_pixels;
-    benchmark::DoNotOptimize(m.rgba.data());
+    benchmark::DoNotOptimize(m.rgba.get());
   }
   state.counters["Mpix_per_s"] = benchmark::Counter(double(state.iterations()) * 4096 * 2160 / 1e6,
                                                     benchmark::Counter::kIsRate);

@@ -59,13 +59,8 @@ void Setup(CLI::App& app) {
     const pt::StMapKind kind =
         args->redistort ? pt::StMapKind::kRedistort : pt::StMapKind::kUndistort;
     pt::StMap map = pt::ComputeStMap(*camera, kind, args->threads);
-    pt::Image im;
-    im.width = map.width;
-    im.height = map.height;
-    im.channels = 4;
-    im.depth = pt::PixelDepth::kF32;
-    im.f32 = std::move(map.rgba);
-    pt::Status st = pt::WriteExr(args->output, im);
+    pt::Status st =
+        pt::WriteExr(args->output, pt::FloatImageView{map.width, map.height, 4, map.data()});
     if (!st.ok()) pt::cli::Fail(kCmd, st.error());
     const Eigen::Vector2d c = camera->lens_centre_px();
     std::cout << "wrote " << args->output << ": " << map.width << "x" << map.height << " "

@@ -275,24 +275,35 @@ Status WriteExr(const std::string& path, const Image& image) {
     return Status::Fail(path + ": EXR output here is float32; this image is " +
                         std::string(PixelDepthName(image.depth)));
   }
+  return WriteExr(path,
+                  FloatImageView{image.width, image.height, image.channels, image.f32.data()});
+}
+
+Status WriteExr(const std::string& path, const FloatImageView& view) {
+  if (view.width <= 0 || view.height <= 0 || view.channels < 1 || view.channels > 4 ||
+      view.data == nullptr) {
+    return Status::Fail(path + ": nothing to write (need width, height > 0, 1-4 channels, data)");
+  }
+  const float* const pixels = view.data;
+  const int width = view.width, height = view.height;
   static const char* const kNames[4][4] = {
       {"Y"}, {"Y", "A"}, {"R", "G", "B"}, {"R", "G", "B", "A"}};
-  const int ch = image.channels;
+  const int ch = view.channels;
   try {
-    Imf::Header header(image.width, image.height);
+    Imf::Header header(width, height);
     header.compression() = Imf::ZIP_COMPRESSION;
     for (int c = 0; c < ch; ++c)
       header.channels().insert(kNames[ch - 1][c], Imf::Channel(Imf::FLOAT));
     Imf::OutputFile file(path.c_str(), header);
     Imf::FrameBuffer fb;
-    const size_t xs = sizeof(float) * size_t(ch), ys = xs * size_t(image.width);
+    const size_t xs = sizeof(float) * size_t(ch), ys = xs * size_t(width);
     for (int c = 0; c < ch; ++c) {
       // OpenEXR's slices take a non-const pointer; writing only reads it.
-      char* base = reinterpret_cast<char*>(const_cast<float*>(image.f32.data() + c));
+      char* base = reinterpret_cast<char*>(const_cast<float*>(pixels + c));
       fb.insert(kNames[ch - 1][c], Imf::Slice(Imf::FLOAT, base, xs, ys));
     }
     file.setFrameBuffer(fb);
-    file.writePixels(image.height);
+    file.writePixels(height);
   } catch (const std::exception& e) {
     return Status::Fail(path + ": cannot write EXR (" + e.what() + ")");
   }

@@ -83,4 +83,12 @@ Result<Image> ReadExr(const std::string& path);
 // FLOAT channels, ZIP compression (lossless), data window = display window.
 Status WriteExr(const std::string& path, const Image& image);
 
+// A read-only view of interleaved float32 pixels held elsewhere (same layout
+// as Image::f32), for large buffers not worth copying into an Image.
+struct FloatImageView {
+  int width = 0, height = 0, channels = 0;
+  const float* data = nullptr;  // width * height * channels floats
+};
+Status WriteExr(const std::string& path, const FloatImageView& view);
+
 }  // namespace pt

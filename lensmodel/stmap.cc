@@ -2,17 +2,38 @@
 
 #include <algorithm>
 #include <cmath>
+#include <new>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include "lensmodel/parallel_rows.h"
 
 namespace pt {
+
+namespace {
+
+// An uninitialised float buffer, 2 MB aligned and (Linux) advised to use
+// transparent huge pages: first-touch page faults dominate otherwise.
+float* AllocateMapBuffer(size_t floats) {
+  constexpr size_t kAlign = size_t(2) << 20;
+  const size_t bytes = (floats * sizeof(float) + kAlign - 1) / kAlign * kAlign;
+  void* p = std::aligned_alloc(kAlign, bytes);
+  if (p == nullptr) throw std::bad_alloc();
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  madvise(p, bytes, MADV_HUGEPAGE);  // advisory; failure only costs speed
+#endif
+  return static_cast<float*>(p);
+}
+
+}  // namespace
 
 StMap ComputeStMap(const CookeCamera& camera, StMapKind kind, int threads) {
   StMap map;
   const int W = camera.width(), H = camera.height();
   map.width = W;
   map.height = H;
-  map.rgba.assign(size_t(W) * size_t(H) * 4, 0.0f);
+  map.rgba.reset(AllocateMapBuffer(map.size()));  // uninitialised: every value is written below
   const double valid_r2 = camera.valid_radius_d() * camera.valid_radius_d();
   // Per band: invalid count and max displacement, merged after the join.
   struct BandStats {
@@ -23,7 +44,7 @@ StMap ComputeStMap(const CookeCamera& camera, StMapKind kind, int threads) {
   ParallelRows(H, threads, [&](int row_begin, int row_end) {
     for (int j = row_begin; j < row_end; ++j) {
       BandStats& st = rows[size_t(j)];
-      float* out = map.rgba.data() + size_t(j) * size_t(W) * 4;
+      float* out = map.rgba.get() + size_t(j) * size_t(W) * 4;
       for (int i = 0; i < W; ++i, out += 4) {
         const Eigen::Vector2d q{double(i), double(j)};
         Eigen::Vector2d src;

@@ -33,7 +33,10 @@
 // A = 0. (Not NaN: NaN propagates through Nuke's filters and merges.)
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <cstdlib>
+#include <memory>
 #include <vector>
 
 #include "lensmodel/camera.h"
@@ -52,12 +55,23 @@ inline double StTToPixel(double t, int height) { return height - 0.5 - t * heigh
 
 struct StMap {
   int width = 0, height = 0;
-  // Interleaved R, G, B, A per pixel, row-major, top row first.
-  std::vector<float> rgba;
+  // Interleaved R, G, B, A per pixel, row-major, top row first: pixel (i, j)
+  // starts at rgba[4 (j width + i)]. (A plain array, not a std::vector: a
+  // 4096 x 2160 map is 141 MB, and zero-filling it first would cost as much
+  // as computing it; the worker threads first-touch their own rows, and on
+  // Linux the buffer asks for transparent huge pages, 512x fewer page faults.)
+  struct FreeDeleter {
+    void operator()(float* p) const { std::free(p); }
+  };
+  std::unique_ptr<float[], FreeDeleter> rgba;
   int64_t invalid_pixels = 0;
   // Largest |displacement| (pixels) between an output pixel and where it
   // samples, over valid pixels.
   double max_displacement_px = 0;
+
+  size_t size() const { return size_t(width) * size_t(height) * 4; }  // floats in rgba
+  const float* data() const { return rgba.get(); }
+  std::vector<float> ToVector() const { return std::vector<float>(data(), data() + size()); }
 };
 
 // Computes the map for `camera` (its width x height grid) on up to `threads`

@@ -63,7 +63,7 @@ TEST(CliStmap, WritesUndistortAndRedistortMaps) {
     ASSERT_EQ(im->channels, 4);
     const pt::StMap m = pt::ComputeStMap(
         *cam, redistort ? pt::StMapKind::kRedistort : pt::StMapKind::kUndistort, 2);
-    EXPECT_EQ(im->f32, m.rgba);
+    EXPECT_EQ(im->f32, m.ToVector());
     // Spot check against the camera: pixel (1800, 100).
     Eigen::Vector2d src;
     if (redistort) {

@@ -217,7 +217,7 @@ TEST(StMap, InvalidPixelsAreMarked) {
     const StMap m = ComputeStMap(cam, kind, 2);
     EXPECT_GT(m.invalid_pixels, 0);
     int64_t count = 0;
-    for (size_t k = 0; k < m.rgba.size(); k += 4) {
+    for (size_t k = 0; k < m.size(); k += 4) {
       if (m.rgba[k + 3] == 0.0f) {
         ++count;
         EXPECT_EQ(m.rgba[k], kInvalidStValue);
@@ -233,7 +233,7 @@ TEST(StMap, InvalidPixelsAreMarked) {
       EXPECT_EQ(m.rgba[3], 0.0f);
     }
     // Same map on one thread.
-    EXPECT_EQ(ComputeStMap(cam, kind, 1).rgba, m.rgba);
+    EXPECT_EQ(ComputeStMap(cam, kind, 1).ToVector(), m.ToVector());
   }
 }
 
