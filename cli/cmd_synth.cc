@@ -58,7 +58,7 @@ void Setup(CLI::App& app) {
                   "timeline to frames / fps)")
       ->check(CLI::Range(1, 1000000));
   cmd->add_option("--fps", args->fps, "video frame rate (default 24)")
-      ->check(CLI::Range(0.1, 1000.0));
+      ->check(CLI::Range(1.0, 1000.0));
   cmd->add_option("--drift-ppm", args->drift_ppm,
                   "lens clock against the frame clock, ppm (default -11)");
   cmd->add_option("--td-ms", args->td_ms,

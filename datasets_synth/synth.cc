@@ -12,7 +12,8 @@ bool SynthOptions::Check(std::string* why) const {
   };
   if (!FindScenario(scenario)) return fail("unknown scenario '" + scenario + "'");
   if (frames < 0 || frames > 1000000) return fail("frames must be in [0, 1000000] (0: default)");
-  if (!(fps > 0 && fps <= 1000)) return fail("fps must be in (0, 1000]");
+  // At least 1 fps: a Kdi response holds at most 255 bursts (u8 N).
+  if (!(fps >= 1 && fps <= 1000)) return fail("fps must be in [1, 1000]");
   if (width <= 0 || height <= 0) return fail("image size must be positive");
   if (!(pixel_pitch_mm > 0 && std::isfinite(pixel_pitch_mm))) {
     return fail("pixel_pitch_mm must be positive");

@@ -80,6 +80,13 @@ BodyState ParametricTrajectory::At(double t) const {
   s.R_W_B = R_W_B0_ * Q_rot;
   s.omega_B = w;
   s.alpha_B = alpha;
+  if (!pivot_B_.isZero(0.0)) {
+    const Eigen::Vector3d& q = pivot_B_;
+    const Eigen::Vector3d wq = w.cross(q);
+    s.p_W_B -= s.R_W_B * q;
+    s.v_W -= s.R_W_B * wq;
+    s.a_W -= s.R_W_B * (alpha.cross(q) + w.cross(wq));
+  }
   return s;
 }
 

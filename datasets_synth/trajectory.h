@@ -113,10 +113,21 @@ class ParametricTrajectory : public BodyTrajectory {
                        std::array<ScalarProfile, 3> p_W_B);
   BodyState At(double t) const override;
 
+  // Makes the position profiles describe a body-fixed point q_B (the pivot,
+  // e.g. the entrance pupil for a nodal pan) instead of the B origin:
+  //   p_W_B = c_W - R q_B,  v_W = c_W' - R (omega x q_B),
+  //   a_W = c_W'' - R (alpha x q_B + omega x (omega x q_B)).
+  // Default q_B = 0 (the profiles are the B origin).
+  ParametricTrajectory& SetPivot(const Eigen::Vector3d& q_B) {
+    pivot_B_ = q_B;
+    return *this;
+  }
+
  private:
   SO3d R_W_B0_;
   std::vector<AxisRotation> chain_;
   std::array<ScalarProfile, 3> p_W_B_;
+  Eigen::Vector3d pivot_B_ = Eigen::Vector3d::Zero();
 };
 
 // Specific force in B (seed section 2.1: what the accelerometer measures,

@@ -48,6 +48,8 @@ std::unique_ptr<BodyTrajectory> CookeTrajectory() {
   return FindScenario("cooke_example")->build(c, rng).trajectory;
 }
 
+void ExpectIntegrationReturnsToTrajectory(const BodyTrajectory& traj, double t0, double t1);
+
 // Five-point central difference of f at 0: (8 (f(h) - f(-h)) - (f(2h) - f(-2h))) / 12h,
 // error h^4 f^(5) / 30 (with h = 1e-4 and the 8 Hz shake below, f^(5) < 1e9:
 // < 3e-9), round-off ~ 1e-16 |f| / h.
@@ -98,6 +100,22 @@ TEST(ParametricTrajectory, AnalyticDerivativesMatchNumericMoving) {
   for (uint64_t seed = 1; seed <= 5; ++seed) {
     const ParametricTrajectory traj = MovingTrajectory(seed);
     for (double t = -0.3; t < 4.0; t += 0.173) ExpectDerivativesMatch(traj, t);
+  }
+}
+
+TEST(ParametricTrajectory, PivotPointStaysOnItsProfile) {
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    ParametricTrajectory traj = MovingTrajectory(seed);
+    const ParametricTrajectory centre = traj;  // profiles = B origin
+    const Eigen::Vector3d q_B(0.003, -0.05, 0.12);
+    traj.SetPivot(q_B);
+    for (double t = -0.3; t < 4.0; t += 0.173) {
+      ExpectDerivativesMatch(traj, t);
+      // The pivot (not the B origin) follows the position profiles.
+      const BodyState s = traj.At(t);
+      EXPECT_LT((s.R_W_B * q_B + s.p_W_B - centre.At(t).p_W_B).norm(), 1e-12);
+    }
+    ExpectIntegrationReturnsToTrajectory(traj, 0.0, 4.0);
   }
 }
 
