@@ -17,6 +17,19 @@ using Mat63 = Eigen::Matrix<double, 6, 3>;
 
 Matrix3d Hat(const Vector3d& v) { return SO3d::hat(v); }
 
+// M [x]x without the zeros: row r of the product is M_r x x (as a row).
+Matrix3d MulHat(const Matrix3d& M, const Vector3d& x) {
+  Matrix3d out;
+  for (int r = 0; r < 3; ++r) out.row(r) = M.row(r).transpose().cross(x).transpose();
+  return out;
+}
+// [x]x M: column c is x x M_c.
+Matrix3d HatMul(const Vector3d& x, const Matrix3d& M) {
+  Matrix3d out;
+  for (int c = 0; c < 3; ++c) out.col(c) = x.cross(M.col(c));
+  return out;
+}
+
 // Local spacing h_n = (t_{n+1} - t_{n-1}) / 2 of sample n (one-sided at the
 // ends of the stream), seconds.
 double SampleSpacing(const std::vector<ImuSample>& s, size_t n) {
@@ -81,9 +94,9 @@ void FillTimeOffsetDerivatives(PreintegratedImu* out) {
   out->dp_dtd = out->dv - out->accel0 * out->dt_s - out->gyro0.cross(out->dp);
 }
 
-// Linear interpolation of a stream at t (front().t_ns <= t <= back().t_ns).
-Vector3d InterpolateAt(const std::vector<ImuSample>& s, int64_t t) {
-  const size_t n = LastAtOrBefore(s, t);
+// Linear interpolation of a stream at t, s[n].t_ns <= t <= s[n+1].t_ns
+// (or n = last and t = its time).
+Vector3d InterpolateAt(const std::vector<ImuSample>& s, size_t n, int64_t t) {
   if (n + 1 >= s.size() || s[n].t_ns == t) return s[n].value;
   const double w = double(t - s[n].t_ns) / double(s[n + 1].t_ns - s[n].t_ns);
   return (1.0 - w) * s[n].value + w * s[n + 1].value;
@@ -101,47 +114,66 @@ ImuPreintegrator::ImuPreintegrator(const ImuBias& bias_lin, const ImuNoiseParams
 }
 
 void ImuPreintegrator::Step(const Vector3d& a, const Vector3d& w, double dt, StepLin* lin) {
-  Matrix3d E, G1, G2, D1, D2;
-  const bool exact = scheme_ == StepScheme::kExact;
-  if (exact) {
-    ConstantInputFlow<double>(w, a, dt, &E, &G1, &G2, &D1, &D2);
-  } else {
-    ConstantInputFlow<double>(w, a, dt, &E, &G1, nullptr, nullptr, nullptr);
-  }
+  // Flow of the step (ConstantInputFlow, written out here with dR folded in
+  // so that no general 3x3 product is formed):
+  //   Q1 = dR [phi]x, Q2 = Q1 [phi]x,
+  //   dR E = dR + f1 Q1 + f2 Q2 (f1 = 1 - theta^2 f3),
+  //   dR Gamma1 = dR + f2 Q1 + f3 Q2,  dR Gamma2 = dR/2 + f3 Q1 + f4 Q2,
+  //   dR D1 = u1 phi^T + f3 (dR phi) a^T - f2 dR [a]x + f3 (phi.a) dR,
+  //           u1 = 2 g2 Q1 a + 2 g3 Q2 a - 2 f3 dR a (and D2 with g3, g4, f3, f4).
+  const Vector3d phi = w * dt;
+  const double u = phi.squaredNorm();
+  double c[6];
+  FlowCoefficients(u, c);
+  const double f1 = 1.0 - u * c[1];
+  const Matrix3d Q1 = MulHat(dR_, phi);
+  const Matrix3d Q2 = MulHat(Q1, phi);
   const double dt2 = dt * dt;
-  const Matrix3d RG1 = dR_ * G1;
-  Matrix3d Mv, Mp;
+  const bool exact = scheme_ == StepScheme::kExact;
+  const Matrix3d RG1 = dR_ + c[0] * Q1 + c[1] * Q2;
+  Matrix3d Mv, Mp, RD1, RD2;
   if (exact) {
     Mv = RG1;
-    Mp = dR_ * G2;
-    lin->Bv_g.noalias() = (-dt2) * (dR_ * D1);
-    lin->Bp_g.noalias() = (-dt2 * dt) * (dR_ * D2);
+    Mp = 0.5 * dR_ + c[1] * Q1 + c[2] * Q2;
+    const Vector3d q1a = Q1 * a, q2a = Q2 * a, ra = dR_ * a, rphi = dR_ * phi;
+    const Matrix3d RKa = MulHat(dR_, a);
+    const double pa = phi.dot(a);
+    const Vector3d u1 = 2.0 * c[3] * q1a + 2.0 * c[4] * q2a - 2.0 * c[1] * ra;
+    const Vector3d u2 = 2.0 * c[4] * q1a + 2.0 * c[5] * q2a - 2.0 * c[2] * ra;
+    RD1.noalias() = u1 * phi.transpose() + (c[1] * rphi) * a.transpose();
+    RD1 += (c[1] * pa) * dR_ - c[0] * RKa;
+    RD2.noalias() = u2 * phi.transpose() + (c[2] * rphi) * a.transpose();
+    RD2 += (c[2] * pa) * dR_ - c[1] * RKa;
   } else {
     Mv = dR_;
     Mp = 0.5 * dR_;
-    lin->Bv_g.setZero();
-    lin->Bp_g.setZero();
   }
+  // Input-error blocks of the step (errors e of the gyro, a of the accel):
+  //   phi: -dt dR Gamma1 e;  v: -dt^2 dR D1 e - dt Mv a;  p: -dt^3 dR D2 e - dt^2 Mp a.
+  const Matrix3d Bphi = -dt * RG1;
   const Vector3d dv_inc = Mv * (a * dt);
   const Vector3d dp_inc = Mp * (a * dt2);
-  lin->dt = dt;
-  lin->S = -Hat(dv_inc);
-  lin->S2 = -Hat(dp_inc);
-  lin->Bphi_g = -dt * RG1;
-  lin->Bv_a = -dt * Mv;
-  lin->Bp_a = -dt2 * Mp;
-
-  // Bias Jacobians, d(error)/d(db) propagated like an error (old values on the right).
-  J_pg_ += dt * J_vg_ + lin->S2 * J_phi_g_ + lin->Bp_g;
-  J_pa_ += dt * J_va_ + lin->Bp_a;
-  J_vg_ += lin->S * J_phi_g_ + lin->Bv_g;
-  J_va_ += lin->Bv_a;
-  J_phi_g_ += lin->Bphi_g;
-
   dp_ += dv_ * dt + dp_inc;
   dv_ += dv_inc;
-  dR_ = dR_ * E;
   dt_sum_ += dt;
+  // z-coordinates: Phi_{k+1}^-1 = [[I,0,0],[[Dv]x, I, 0],[[Dp - T Dv]x, -T I, I]]
+  // with the increments after this step.
+  const Vector3d dpv = dp_ - dt_sum_ * dv_;
+  lin->G_g.block<3, 3>(0, 0) = Bphi;
+  if (exact) {
+    const Matrix3d Bv = -dt2 * RD1, Bp = (-dt2 * dt) * RD2;
+    lin->G_g.block<3, 3>(3, 0) = Bv + HatMul(dv_, Bphi);
+    lin->G_g.block<3, 3>(6, 0) = Bp - dt_sum_ * Bv + HatMul(dpv, Bphi);
+  } else {
+    lin->G_g.block<3, 3>(3, 0) = HatMul(dv_, Bphi);
+    lin->G_g.block<3, 3>(6, 0) = HatMul(dpv, Bphi);
+  }
+  const Matrix3d Bva = -dt * Mv;
+  lin->G_a.block<3, 3>(0, 0) = Bva;
+  lin->G_a.block<3, 3>(3, 0) = -dt2 * Mp - dt_sum_ * Bva;
+  Z_g_ += lin->G_g;
+  Z_a_ += lin->G_a;
+  dR_ = dR_ + f1 * Q1 + c[0] * Q2;
   if (num_steps_ == 0) {
     accel0_ = a;
     gyro0_ = w;
@@ -151,52 +183,19 @@ void ImuPreintegrator::Step(const Vector3d& a, const Vector3d& w, double dt, Ste
   ++num_steps_;
 }
 
-void ImuPreintegrator::PropagateCov(const StepLin& lin) {
-  // A = [[I, 0, 0], [S, I, 0], [S2, dt I, I]] on [phi, v, p]; P <- A P A^T.
-  // Q = A P (rows), P' = Q A^T (columns); only the lower blocks are formed.
-  const double dt = lin.dt;
-  const Matrix3d Pff = P_.block<3, 3>(0, 0);
-  const Matrix3d Pvf = P_.block<3, 3>(3, 0);
-  const Matrix3d Ppf = P_.block<3, 3>(6, 0);
-  const Matrix3d Pvv = P_.block<3, 3>(3, 3);
-  const Matrix3d Ppv = P_.block<3, 3>(6, 3);
-  const Matrix3d Ppp = P_.block<3, 3>(6, 6);
-  // Pfv = Pvf^T etc. (P symmetric).
-  const Matrix3d Qvf = Pvf + lin.S * Pff;
-  const Matrix3d Qvv = Pvv + lin.S * Pvf.transpose();
-  const Matrix3d Qpf = Ppf + dt * Pvf + lin.S2 * Pff;
-  const Matrix3d Qpv = Ppv + dt * Pvv + lin.S2 * Pvf.transpose();
-  const Matrix3d Qpp = Ppp + dt * Ppv.transpose() + lin.S2 * Ppf.transpose();
-  const Matrix3d Nvv = Qvv + Qvf * lin.S.transpose();
-  const Matrix3d Npv = Qpv + Qpf * lin.S.transpose();
-  const Matrix3d Npp = Qpp + dt * Qpv + Qpf * lin.S2.transpose();
-  P_.block<3, 3>(3, 0) = Qvf;
-  P_.block<3, 3>(0, 3) = Qvf.transpose();
-  P_.block<3, 3>(6, 0) = Qpf;
-  P_.block<3, 3>(0, 6) = Qpf.transpose();
-  P_.block<3, 3>(3, 3) = 0.5 * (Nvv + Nvv.transpose());
-  P_.block<3, 3>(6, 3) = Npv;
-  P_.block<3, 3>(3, 6) = Npv.transpose();
-  P_.block<3, 3>(6, 6) = 0.5 * (Npp + Npp.transpose());
-}
-
 void ImuPreintegrator::IntegrateConstant(const Vector3d& accel, const Vector3d& gyro, double dt_s) {
   if (!(dt_s > 0.0) || !std::isfinite(dt_s)) {
     throw std::invalid_argument("ImuPreintegrator::IntegrateConstant: dt must be > 0");
   }
   StepLin lin;
   Step(accel - bias_lin_.accel, gyro - bias_lin_.gyro, dt_s, &lin);
-  PropagateCov(lin);
   // Independent step noise, covariance sigma^2 / dt.
   const Vector3d var_g = noise_.gyro_noise_density.array().square() / dt_s;
   const Vector3d var_a = noise_.accel_noise_density.array().square() / dt_s;
-  Mat93 Bg;
-  Bg << lin.Bphi_g, lin.Bv_g, lin.Bp_g;
-  Mat63 Ba;
-  Ba << lin.Bv_a, lin.Bp_a;
-  P_.noalias() += (Bg * var_g.asDiagonal()) * Bg.transpose();
-  P_.bottomRightCorner<6, 6>().noalias() += (Ba * var_a.asDiagonal()) * Ba.transpose();
-  P_.block<3, 3>(6, 6).diagonal().array() += noise_.integration_variance * dt_s;
+  Pz_.noalias() += (lin.G_g * var_g.asDiagonal()) * lin.G_g.transpose();
+  Pz_.bottomRightCorner<6, 6>().noalias() += (lin.G_a * var_a.asDiagonal()) * lin.G_a.transpose();
+  // Position noise injected at step k has G = [0; 0; I] in z.
+  Pz_.block<3, 3>(6, 6).diagonal().array() += noise_.integration_variance * dt_s;
 }
 
 PreintegratedImu ImuPreintegrator::Get() const {
@@ -206,16 +205,36 @@ PreintegratedImu ImuPreintegrator::Get() const {
   out.dR = SO3d(Eigen::Quaterniond(dR_));
   out.dv = dv_;
   out.dp = dp_;
+  // x = Phi_N z, then theta = dR^T phi: M = diag(dR^T, I, I) Phi_N.
   const Matrix3d Rt = dR_.transpose();
-  out.dR_dbg = Rt * J_phi_g_;
-  out.dv_dba = J_va_;
-  out.dv_dbg = J_vg_;
-  out.dp_dba = J_pa_;
-  out.dp_dbg = J_pg_;
-  // theta = dR^T phi: cov = T P T^T, T = diag(dR^T, I, I).
-  Matrix9d cov = P_;
-  cov.block<3, 9>(0, 0) = Rt * P_.block<3, 9>(0, 0);
-  cov.block<9, 3>(0, 0) = cov.block<9, 3>(0, 0) * dR_;
+  const Matrix3d Kv = Hat(dv_), Kp = Hat(dp_);
+  Matrix9d M = Matrix9d::Identity();
+  M.block<3, 3>(0, 0) = Rt;
+  M.block<3, 3>(3, 0) = -Kv;
+  M.block<3, 3>(6, 0) = -Kp;
+  M.block<3, 3>(6, 3) = dt_sum_ * Matrix3d::Identity();
+  const Eigen::Matrix<double, 9, 3> Jg = M * Z_g_;
+  out.dR_dbg = Jg.block<3, 3>(0, 0);
+  out.dv_dbg = Jg.block<3, 3>(3, 0);
+  out.dp_dbg = Jg.block<3, 3>(6, 0);
+  out.dv_dba = Z_a_.block<3, 3>(0, 0);
+  out.dp_dba = Z_a_.block<3, 3>(3, 0) + dt_sum_ * Z_a_.block<3, 3>(0, 0);
+  // cov = M Pz M^T with M's block structure (3x3 blocks, i, j in {0, 1, 2}):
+  // rows of W = M Pz: W0 = Rt P0, W1 = P1 - Kv P0, W2 = P2 + T P1 - Kp P0.
+  const Matrix9d Pz = Pz_.selfadjointView<Eigen::Lower>();
+  Eigen::Matrix<double, 9, 9> W;
+  W.topRows<3>().noalias() = Rt * Pz.topRows<3>();
+  W.middleRows<3>(3) = Pz.middleRows<3>(3);
+  W.middleRows<3>(3).noalias() -= Kv * Pz.topRows<3>();
+  W.bottomRows<3>() = Pz.bottomRows<3>() + dt_sum_ * Pz.middleRows<3>(3);
+  W.bottomRows<3>().noalias() -= Kp * Pz.topRows<3>();
+  // cov = W M^T: columns C0 = W0 Rt^T, C1 = W1 - W0 Kv^T, C2 = W2 + T W1 - W0 Kp^T.
+  Matrix9d cov;
+  cov.leftCols<3>().noalias() = W.leftCols<3>() * dR_;
+  cov.middleCols<3>(3) = W.middleCols<3>(3);
+  cov.middleCols<3>(3).noalias() += W.leftCols<3>() * Kv;  // -Kv^T = Kv
+  cov.rightCols<3>() = W.rightCols<3>() + dt_sum_ * W.middleCols<3>(3);
+  cov.rightCols<3>().noalias() += W.leftCols<3>() * Kp;
   out.cov = 0.5 * (cov + cov.transpose());
   out.bias_rw_cov = BiasRandomWalkCovariance(noise_, dt_sum_);
   out.accel0 = accel0_;
@@ -240,6 +259,7 @@ PreintegratedImu PreintegrateTwoClockImpl(const std::vector<ImuSample>& accel,
   ImuPreintegrator pre(bias_lin, noise, StepScheme::kExact);
   size_t ia = LastAtOrBefore(accel, t0_ns);
   size_t ig = LastAtOrBefore(gyro, t0_ns);
+  const size_t ia0 = ia, ig0 = ig;
   const Vector3d var_density_a = noise.accel_noise_density;
   const Vector3d var_density_g = noise.gyro_noise_density;
   GyroSlot gL, gR;
@@ -250,13 +270,15 @@ PreintegratedImu PreintegrateTwoClockImpl(const std::vector<ImuSample>& accel,
     aL.var = SampleVariance(var_density_a, accel, ia);
     aR.var = SampleVariance(var_density_a, accel, ia + 1);
   }
+  // Folding a sample that left the bracket: Pz += C diag(var) C^T (lower
+  // triangle; Get() reads it as self-adjoint).
   auto fold_gyro = [&pre](const GyroSlot& s) {
     const Mat93 Cs = s.C * s.var.asDiagonal();
-    pre.P_.noalias() += Cs * s.C.transpose();
+    pre.Pz_.triangularView<Eigen::Lower>() += Cs * s.C.transpose();
   };
   auto fold_accel = [&pre](const AccelSlot& s) {
     const Mat63 Cs = s.C * s.var.asDiagonal();
-    pre.P_.bottomRightCorner<6, 6>().noalias() += Cs * s.C.transpose();
+    pre.Pz_.bottomRightCorner<6, 6>().triangularView<Eigen::Lower>() += Cs * s.C.transpose();
   };
   ImuPreintegrator::StepLin lin;
   int64_t tau = t0_ns;
@@ -274,24 +296,12 @@ PreintegratedImu PreintegrateTwoClockImpl(const std::vector<ImuSample>& accel,
     const double dt = NsToSeconds(end - tau);
     pre.Step(a, w, dt, &lin);
     if (compute_covariance) {
-      pre.PropagateCov(lin);
-      // Live gyro samples: C' = A C + weight * B_g.
-      for (int k = 0; k < 2; ++k) {
-        GyroSlot& s = k == 0 ? gL : gR;
-        const double wt = k == 0 ? 1.0 - wg : wg;
-        const Matrix3d Cf = s.C.block<3, 3>(0, 0);
-        const Matrix3d Cv = s.C.block<3, 3>(3, 0);
-        s.C.block<3, 3>(6, 0) += dt * Cv + lin.S2 * Cf + wt * lin.Bp_g;
-        s.C.block<3, 3>(3, 0) += lin.S * Cf + wt * lin.Bv_g;
-        s.C.block<3, 3>(0, 0) += wt * lin.Bphi_g;
-      }
-      for (int k = 0; k < 2; ++k) {
-        AccelSlot& s = k == 0 ? aL : aR;
-        const double wt = k == 0 ? 1.0 - wa : wa;
-        s.C.block<3, 3>(3, 0) += dt * s.C.block<3, 3>(0, 0) + wt * lin.Bp_a;
-        s.C.block<3, 3>(0, 0) += wt * lin.Bv_a;
-      }
-      pre.P_.block<3, 3>(6, 6).diagonal().array() += noise.integration_variance * dt;
+      // Live samples: C += weight * G (in z no propagation is needed).
+      gL.C += (1.0 - wg) * lin.G_g;
+      gR.C += wg * lin.G_g;
+      aL.C += (1.0 - wa) * lin.G_a;
+      aR.C += wa * lin.G_a;
+      pre.Pz_.block<3, 3>(6, 6).diagonal().array() += noise.integration_variance * dt;
     }
     tau = end;
     if (tau >= t1_ns) break;
@@ -326,10 +336,10 @@ PreintegratedImu PreintegrateTwoClockImpl(const std::vector<ImuSample>& accel,
   out.dt_s = NsToSeconds(t1_ns - t0_ns);
   // Time-offset derivatives from the interpolated inputs AT the bounds (point
   // values, O(h^2) from the true ones; the cell values would be only O(h)).
-  out.accel0 = InterpolateAt(accel, t0_ns) - bias_lin.accel;
-  out.gyro0 = InterpolateAt(gyro, t0_ns) - bias_lin.gyro;
-  out.accel1 = InterpolateAt(accel, t1_ns) - bias_lin.accel;
-  out.gyro1 = InterpolateAt(gyro, t1_ns) - bias_lin.gyro;
+  out.accel0 = InterpolateAt(accel, ia0, t0_ns) - bias_lin.accel;
+  out.gyro0 = InterpolateAt(gyro, ig0, t0_ns) - bias_lin.gyro;
+  out.accel1 = InterpolateAt(accel, ia, t1_ns) - bias_lin.accel;
+  out.gyro1 = InterpolateAt(gyro, ig, t1_ns) - bias_lin.gyro;
   FillTimeOffsetDerivatives(&out);
   return out;
 }

@@ -141,18 +141,21 @@ class ImuPreintegrator {
 
   // One step with bias-corrected inputs. Internally the rotation error is
   // kept in frame Bi (left perturbation phi = dR dtheta), which makes the
-  // error-propagation matrix unit lower-triangular with skew blocks:
-  //   phi' = phi + Bphi_g e
-  //   v'   = v + S phi + Bv_g e + Bv_a a
-  //   p'   = p + dt v + S2 phi + Bp_g e + Bp_a a
-  // (e, a: gyro / accel input errors of the step). Fills those blocks.
+  // error propagation over step k unit lower-triangular with skew blocks:
+  //   x_{k+1} = A_k x_k + B_k u_k,  x = [phi, v, p],
+  //   A_k = [[I, 0, 0], [-[dv_k]x, I, 0], [-[dp_k]x, dt_k I, I]]
+  // (dv_k, dp_k: the step's own velocity / position increments; u: gyro and
+  // accel input errors). Such matrices form a group: the product over steps
+  // 0..k-1 is Phi_k = [[I, 0, 0], [-[Dv_k]x, I, 0], [-[Dp_k]x, T_k I, I]]
+  // with the running increments. So x_N = Phi_N z, z = sum_k Phi_{k+1}^-1 B_k u_k:
+  // the covariance and the bias Jacobians are plain sums in z (no per-step
+  // matrix propagation), mapped once by Phi_N at the end.
+  // Step fills G_g = Phi_{k+1}^-1 B_g (9x3) and G_a = Phi_{k+1}^-1 B_a (rows v, p).
   struct StepLin {
-    Eigen::Matrix3d S, S2, Bphi_g, Bv_g, Bp_g, Bv_a, Bp_a;
-    double dt;
+    Eigen::Matrix<double, 9, 3> G_g;
+    Eigen::Matrix<double, 6, 3> G_a;
   };
   void Step(const Eigen::Vector3d& a, const Eigen::Vector3d& w, double dt, StepLin* lin);
-  // P <- A P A^T with A from lin.
-  void PropagateCov(const StepLin& lin);
 
   ImuBias bias_lin_;
   ImuNoiseParams noise_;
@@ -160,11 +163,10 @@ class ImuPreintegrator {
   double dt_sum_ = 0.0;
   Eigen::Matrix3d dR_ = Eigen::Matrix3d::Identity();
   Eigen::Vector3d dv_ = Eigen::Vector3d::Zero(), dp_ = Eigen::Vector3d::Zero();
-  // Bias Jacobians; J_phi_g is d(phi)/d(b_g) in frame Bi (dR_dbg = dR^T J_phi_g).
-  Eigen::Matrix3d J_phi_g_ = Eigen::Matrix3d::Zero(), J_va_ = Eigen::Matrix3d::Zero(),
-                  J_vg_ = Eigen::Matrix3d::Zero(), J_pa_ = Eigen::Matrix3d::Zero(),
-                  J_pg_ = Eigen::Matrix3d::Zero();
-  Matrix9d P_ = Matrix9d::Zero();  // [phi, v, p], phi in frame Bi
+  // Bias Jacobians in z: J = Phi_N Z.
+  Eigen::Matrix<double, 9, 3> Z_g_ = Eigen::Matrix<double, 9, 3>::Zero();
+  Eigen::Matrix<double, 6, 3> Z_a_ = Eigen::Matrix<double, 6, 3>::Zero();
+  Matrix9d Pz_ = Matrix9d::Zero();  // covariance of z (lower triangle kept valid)
   Eigen::Vector3d accel0_ = Eigen::Vector3d::Zero(), gyro0_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d accel1_ = Eigen::Vector3d::Zero(), gyro1_ = Eigen::Vector3d::Zero();
   int num_steps_ = 0;
@@ -202,7 +204,8 @@ PreintegratedImu ComposePreintegrated(const PreintegratedImu& a, const Preintegr
 //   f_2 = (1 - cos t)/t^2, f_3 = (t - sin t)/t^3, f_4 = (t^2/2 - 1 + cos t)/t^4,
 //   2 g_2 = (t sin t - 2 + 2 cos t)/t^4, 2 g_3 = (3 sin t - 2t - t cos t)/t^5,
 //   2 g_4 = (4 - 4 cos t - t^2 - t sin t)/t^6.
-// Below theta = 0.5 the series (7 terms, first neglected term < 1e-17 relative)
+// Below theta = 0.5 the series (7 terms, first neglected term < 1e-17 relative;
+// 5 terms below theta^2 = 1e-3)
 // is used, above it the closed forms. out = {f2, f3, f4, g2, g3, g4}.
 template <typename T>
 void FlowCoefficients(const T& theta_sq, T out[6]) {
@@ -228,14 +231,18 @@ void FlowCoefficients(const T& theta_sq, T out[6]) {
                                             1.0 / 87178291200.0,
                                             1.0 / 1307674368000.0,
                                             1.0 / 20922789888000.0};
+    // 7 terms; 5 below u = 1e-3 (first neglected term then < 1e-19).
+    const int last = theta_sq < T(1e-3) ? 4 : 6;
     for (int k = 0; k < 3; ++k) {
       const int m = k + 2;
-      // Horner in u for f = sum_{n=0}^{6} (-1)^n u^n / (2n+m)!.
-      T f = T((6 % 2 ? -1.0 : 1.0) * kInvFact[12 + m]);
-      for (int n = 5; n >= 0; --n) f = f * theta_sq + T((n % 2 ? -1.0 : 1.0) * kInvFact[2 * n + m]);
-      // g = sum_{n=1}^{6} (-1)^n n u^(n-1) / (2n+m)!.
-      T g = T((6 % 2 ? -1.0 : 1.0) * 6.0 * kInvFact[12 + m]);
-      for (int n = 5; n >= 1; --n) {
+      // Horner in u for f = sum_{n=0}^{last} (-1)^n u^n / (2n+m)!.
+      T f = T((last % 2 ? -1.0 : 1.0) * kInvFact[2 * last + m]);
+      for (int n = last - 1; n >= 0; --n) {
+        f = f * theta_sq + T((n % 2 ? -1.0 : 1.0) * kInvFact[2 * n + m]);
+      }
+      // g = sum_{n=1}^{last} (-1)^n n u^(n-1) / (2n+m)!.
+      T g = T((last % 2 ? -1.0 : 1.0) * last * kInvFact[2 * last + m]);
+      for (int n = last - 1; n >= 1; --n) {
         g = g * theta_sq + T((n % 2 ? -1.0 : 1.0) * n * kInvFact[2 * n + m]);
       }
       out[k] = f;
