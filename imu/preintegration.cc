@@ -75,6 +75,16 @@ void CheckIncreasing(const std::vector<ImuSample>& s, size_t n, const char* name
   }
 }
 
+// P(off.., off..) += C diag(var) C^T on the lower triangle only (C: n x 3).
+// Written out: Eigen's generic product path for these sizes is slow.
+template <int N>
+void FoldLower(const Eigen::Matrix<double, N, 3>& C, const Vector3d& var, int off, Matrix9d* P) {
+  const Eigen::Matrix<double, N, 3> Cs = C * var.asDiagonal();
+  for (int c = 0; c < N; ++c) {
+    for (int r = c; r < N; ++r) (*P)(off + r, off + c) += Cs.row(r).dot(C.row(c));
+  }
+}
+
 // Sensitivity of the error to a live sample's noise, gyro (all 9 rows).
 struct GyroSlot {
   Mat93 C = Mat93::Zero();
@@ -192,8 +202,8 @@ void ImuPreintegrator::IntegrateConstant(const Vector3d& accel, const Vector3d& 
   // Independent step noise, covariance sigma^2 / dt.
   const Vector3d var_g = noise_.gyro_noise_density.array().square() / dt_s;
   const Vector3d var_a = noise_.accel_noise_density.array().square() / dt_s;
-  Pz_.noalias() += (lin.G_g * var_g.asDiagonal()) * lin.G_g.transpose();
-  Pz_.bottomRightCorner<6, 6>().noalias() += (lin.G_a * var_a.asDiagonal()) * lin.G_a.transpose();
+  FoldLower<9>(lin.G_g, var_g, 0, &Pz_);
+  FoldLower<6>(lin.G_a, var_a, 3, &Pz_);
   // Position noise injected at step k has G = [0; 0; I] in z.
   Pz_.block<3, 3>(6, 6).diagonal().array() += noise_.integration_variance * dt_s;
 }
@@ -213,7 +223,7 @@ PreintegratedImu ImuPreintegrator::Get() const {
   M.block<3, 3>(3, 0) = -Kv;
   M.block<3, 3>(6, 0) = -Kp;
   M.block<3, 3>(6, 3) = dt_sum_ * Matrix3d::Identity();
-  const Eigen::Matrix<double, 9, 3> Jg = M * Z_g_;
+  const Eigen::Matrix<double, 9, 3> Jg = M.lazyProduct(Z_g_);
   out.dR_dbg = Jg.block<3, 3>(0, 0);
   out.dv_dbg = Jg.block<3, 3>(3, 0);
   out.dp_dbg = Jg.block<3, 3>(6, 0);
@@ -223,18 +233,18 @@ PreintegratedImu ImuPreintegrator::Get() const {
   // rows of W = M Pz: W0 = Rt P0, W1 = P1 - Kv P0, W2 = P2 + T P1 - Kp P0.
   const Matrix9d Pz = Pz_.selfadjointView<Eigen::Lower>();
   Eigen::Matrix<double, 9, 9> W;
-  W.topRows<3>().noalias() = Rt * Pz.topRows<3>();
+  W.topRows<3>() = Rt.lazyProduct(Pz.topRows<3>());
   W.middleRows<3>(3) = Pz.middleRows<3>(3);
-  W.middleRows<3>(3).noalias() -= Kv * Pz.topRows<3>();
+  W.middleRows<3>(3) -= Kv.lazyProduct(Pz.topRows<3>());
   W.bottomRows<3>() = Pz.bottomRows<3>() + dt_sum_ * Pz.middleRows<3>(3);
-  W.bottomRows<3>().noalias() -= Kp * Pz.topRows<3>();
+  W.bottomRows<3>() -= Kp.lazyProduct(Pz.topRows<3>());
   // cov = W M^T: columns C0 = W0 Rt^T, C1 = W1 - W0 Kv^T, C2 = W2 + T W1 - W0 Kp^T.
   Matrix9d cov;
-  cov.leftCols<3>().noalias() = W.leftCols<3>() * dR_;
+  cov.leftCols<3>() = W.leftCols<3>().lazyProduct(dR_);
   cov.middleCols<3>(3) = W.middleCols<3>(3);
-  cov.middleCols<3>(3).noalias() += W.leftCols<3>() * Kv;  // -Kv^T = Kv
+  cov.middleCols<3>(3) += W.leftCols<3>().lazyProduct(Kv);  // -Kv^T = Kv
   cov.rightCols<3>() = W.rightCols<3>() + dt_sum_ * W.middleCols<3>(3);
-  cov.rightCols<3>().noalias() += W.leftCols<3>() * Kp;
+  cov.rightCols<3>() += W.leftCols<3>().lazyProduct(Kp);
   out.cov = 0.5 * (cov + cov.transpose());
   out.bias_rw_cov = BiasRandomWalkCovariance(noise_, dt_sum_);
   out.accel0 = accel0_;
@@ -272,14 +282,8 @@ PreintegratedImu PreintegrateTwoClockImpl(const std::vector<ImuSample>& accel,
   }
   // Folding a sample that left the bracket: Pz += C diag(var) C^T (lower
   // triangle; Get() reads it as self-adjoint).
-  auto fold_gyro = [&pre](const GyroSlot& s) {
-    const Mat93 Cs = s.C * s.var.asDiagonal();
-    pre.Pz_.triangularView<Eigen::Lower>() += Cs * s.C.transpose();
-  };
-  auto fold_accel = [&pre](const AccelSlot& s) {
-    const Mat63 Cs = s.C * s.var.asDiagonal();
-    pre.Pz_.bottomRightCorner<6, 6>().triangularView<Eigen::Lower>() += Cs * s.C.transpose();
-  };
+  auto fold_gyro = [&pre](const GyroSlot& s) { FoldLower<9>(s.C, s.var, 0, &pre.Pz_); };
+  auto fold_accel = [&pre](const AccelSlot& s) { FoldLower<6>(s.C, s.var, 3, &pre.Pz_); };
   ImuPreintegrator::StepLin lin;
   int64_t tau = t0_ns;
   while (tau < t1_ns) {
