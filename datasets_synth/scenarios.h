@@ -19,6 +19,7 @@
 
 #include "datasets_synth/lens_synth.h"
 #include "datasets_synth/random.h"
+#include "datasets_synth/scene.h"
 #include "datasets_synth/trajectory.h"
 
 namespace pt::synth {
@@ -36,6 +37,7 @@ struct ScenarioSetup {
   std::unique_ptr<BodyTrajectory> trajectory;
   std::vector<double> focus_mm;  // per frame (n_frames values; +inf allowed)
   std::vector<double> tstop;     // per frame
+  Scene scene;                   // surfaces and feature points (empty: no tracks)
   std::string description;       // one line, for params.json
   std::string details_json;      // a JSON object: the scenario's own choices
 };

@@ -94,6 +94,7 @@ Result<SynthShot> BuildSynthShot(const SynthOptions& options, const ProgressFn& 
   }
   shot.scenario_description = setup.description;
   shot.scenario_json = setup.details_json;
+  shot.scene = std::move(setup.scene);
 
   Report(progress, "imu", 0.0);
   shot.imu = SimulateImu(*setup.trajectory, shot.schedule, options.imu, shot.k61, imu_rng,

@@ -69,6 +69,7 @@ struct SynthShot {
   PollSchedule schedule;
   ImuSimulation imu;
   std::vector<FrameTruth> frames;
+  Scene scene;  // the scenario's surfaces and points (scene.h)
 };
 
 // stage ("imu", "truth", "write") and fraction done in [0, 1].
