@@ -248,6 +248,8 @@ TEST(ImageIo, ErrorsNameTheFile) {
   const std::string nodir_exr = Tmp("no/such/dir/x.exr");
   expect_fail(WriteExr(nodir_exr, RandomImage(4, 4, 1, PixelDepth::kF32, 3)), nodir_exr,
               "cannot write EXR");
+  const std::string empty_view = Tmp("view.exr");
+  expect_fail(WriteExr(empty_view, FloatImageView{}), empty_view, "nothing to write");
   Image broken = im;
   broken.u16.pop_back();
   expect_fail(WritePng(out_png, broken), out_png, "samples");
