@@ -113,6 +113,8 @@ Result<SynthShot> BuildSynthShot(const SynthOptions& options, const ProgressFn& 
     f.entrance_pupil_mm = RoundTo(shot.lens.EntrancePupilMm(f.focus_mm), 6);
     f.cx_mm = shot.lens.Param(kCx, f.focus_mm);
     f.cy_mm = shot.lens.Param(kCy, f.focus_mm);
+    f.camera = SynthCameraAtFocus(shot.lens, f.focus_mm, options.width, options.height,
+                                  options.pixel_pitch_mm);
     f.body = setup.trajectory->At(f.time_s);
     f.T_W_C = f.body.T_W_B() * SynthT_B_C(f.cx_mm, f.cy_mm, f.entrance_pupil_mm);
     if (k % 256 == 0) Report(progress, "truth", double(k) / n);

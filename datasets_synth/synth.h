@@ -16,6 +16,7 @@
 
 #include "core/result.h"
 #include "core/shot.h"
+#include "datasets_synth/camera_synth.h"
 #include "datasets_synth/imu_sim.h"
 #include "datasets_synth/k61_synth.h"
 #include "datasets_synth/lens_synth.h"
@@ -58,6 +59,9 @@ struct FrameTruth {
   double cx_mm = 0, cy_mm = 0;  // lens centre at this focus (float32 lens data)
   BodyState body;
   SE3d T_W_C;
+  // The exact camera of this frame (float32 lens data at focus_mm):
+  // SynthCamera(camera).PixelRay / Project, with T_W_C (camera_synth.h).
+  SynthCameraParams camera;
 };
 
 struct SynthShot {
