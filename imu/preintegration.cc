@@ -41,10 +41,10 @@ double SampleSpacing(const std::vector<ImuSample>& s, size_t n) {
   return count > 0 ? span / count : 0.0;
 }
 
-// Per-sample noise variance diag(sigma^2) / h_n.
-Vector3d SampleVariance(const Vector3d& density, const std::vector<ImuSample>& s, size_t n) {
+// Per-sample noise variance diag(sigma^2) / h_n (sigma2 = density^2).
+Vector3d SampleVariance(const Vector3d& sigma2, const std::vector<ImuSample>& s, size_t n) {
   const double h = SampleSpacing(s, n);
-  return h > 0.0 ? Vector3d(density.array().square() / h) : Vector3d::Zero();
+  return h > 0.0 ? Vector3d(sigma2 * (1.0 / h)) : Vector3d::Zero();
 }
 
 void CheckStream(const std::vector<ImuSample>& s, const char* name, int64_t t0, int64_t t1) {
@@ -270,8 +270,8 @@ PreintegratedImu PreintegrateTwoClockImpl(const std::vector<ImuSample>& accel,
   size_t ia = LastAtOrBefore(accel, t0_ns);
   size_t ig = LastAtOrBefore(gyro, t0_ns);
   const size_t ia0 = ia, ig0 = ig;
-  const Vector3d var_density_a = noise.accel_noise_density;
-  const Vector3d var_density_g = noise.gyro_noise_density;
+  const Vector3d var_density_a = noise.accel_noise_density.array().square();
+  const Vector3d var_density_g = noise.gyro_noise_density.array().square();
   GyroSlot gL, gR;
   AccelSlot aL, aR;
   if (compute_covariance && t1_ns > t0_ns) {
