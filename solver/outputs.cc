@@ -1,0 +1,146 @@
+#include "solver/outputs.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "core/csv.h"
+
+namespace pt {
+namespace {
+
+// Non-finite -> null in JSON (never NaN in a file).
+nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+Status WriteText(const std::string& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary);
+  if (!f) return Status::Fail(path + ": cannot open for writing");
+  f << text;
+  if (!f) return Status::Fail(path + ": write failed");
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status WriteCameraCsv(const std::string& path, const SolverInput& in, const SolveResult& res) {
+  std::string s = "frame,time_s,tx,ty,tz,qw,qx,qy,qz\n";
+  char buf[256];
+  for (size_t k = 0; k < in.frames.size(); ++k) {
+    if (!res.state.frame_valid[k]) continue;
+    const SE3d T = CameraPose(in, res.state, int(k));
+    Eigen::Quaterniond q = T.unit_quaternion();
+    if (q.w() < 0) q.coeffs() *= -1.0;
+    const double t = double(in.frames[k].poll_ns) * 1e-9 + res.state.td_s;
+    const Eigen::Vector3d p = T.translation();
+    const double vals[8] = {t, p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z()};
+    bool finite = true;
+    for (double v : vals) finite = finite && std::isfinite(v);
+    if (!finite) continue;  // SolveLoaded marks such frames unsolved; belt and braces
+    std::snprintf(buf, sizeof(buf), "%lld,%.9f,%.10f,%.10f,%.10f,%.12f,%.12f,%.12f,%.12f\n",
+                  in.frames[k].frame, t, p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z());
+    s += buf;
+  }
+  return WriteText(path, s);
+}
+
+Status WritePointsCsv(const std::string& path, const SolverInput& in, const SolveResult& res) {
+  std::string s = "point,x,y,z\n";
+  char buf[160];
+  for (size_t j = 0; j < in.track_ids.size(); ++j) {
+    if (!res.state.point_valid[j]) continue;
+    const auto& p = res.state.points[j];
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) continue;
+    std::snprintf(buf, sizeof(buf), "%lld,%.10f,%.10f,%.10f\n", in.track_ids[j], p[0], p[1], p[2]);
+    s += buf;
+  }
+  return WriteText(path, s);
+}
+
+Status WriteReportJson(const std::string& path, const SolverInput& in, const SolveResult& res,
+                       const SolveOptions& opt) {
+  nlohmann::json j;
+  j["format"] = "pupiltrack-solve-report/1";
+  j["shot"] = in.shot_dir;
+  j["options"] = {{"imu", opt.use_imu},
+                  {"pupil_shift", opt.pupil_shift},
+                  {"fixed_focus", opt.fixed_focus},
+                  {"threads", opt.num_threads},
+                  {"noise_px_given", Num(opt.noise_px)}};
+  int solved = 0;
+  for (const auto& f : res.frames) solved += f.solved ? 1 : 0;
+  j["frames"] = {{"total", int(res.frames.size())}, {"solved", solved}};
+  j["residuals"] = {{"rms_px", Num(res.rms_px)},
+                    {"rms_all_px", Num(res.rms_all_px)},
+                    {"rms_note", "per-axis RMS of (u, v) residuals, pixels"},
+                    {"noise_px_used", Num(res.noise_px)},
+                    {"observations", res.observations},
+                    {"inliers", res.inliers},
+                    {"rejected", res.rejected}};
+  j["landmarks"] = res.landmarks;
+  // Biases: first solved frame with an inertial link, and the mean.
+  nlohmann::json b;
+  if (opt.use_imu) {
+    int k0 = -1;
+    Eigen::Matrix<double, 6, 1> mean = Eigen::Matrix<double, 6, 1>::Zero();
+    int n = 0;
+    for (size_t k = 0; k < in.frames.size(); ++k) {
+      if (!res.state.frame_valid[k]) continue;
+      if (k0 < 0) k0 = int(k);
+      for (int i = 0; i < 6; ++i) mean[i] += res.state.bias[k][i];
+      ++n;
+    }
+    if (n > 0) mean /= n;
+    if (k0 >= 0) {
+      const auto& bf = res.state.bias[k0];
+      b["accel_first_m_s2"] = {Num(bf[0]), Num(bf[1]), Num(bf[2])};
+      b["gyro_first_rad_s"] = {Num(bf[3]), Num(bf[4]), Num(bf[5])};
+      b["accel_mean_m_s2"] = {Num(mean[0]), Num(mean[1]), Num(mean[2])};
+      b["gyro_mean_rad_s"] = {Num(mean[3]), Num(mean[4]), Num(mean[5])};
+      b["accel_first_sigma"] = {Num(res.bias_sigma[0]), Num(res.bias_sigma[1]),
+                                Num(res.bias_sigma[2])};
+      b["gyro_first_sigma"] = {Num(res.bias_sigma[3]), Num(res.bias_sigma[4]),
+                               Num(res.bias_sigma[5])};
+    }
+    j["biases"] = b;
+    j["time_offset"] = {{"td_s", Num(res.state.td_s)},
+                        {"sigma_s", Num(res.td_sigma_s)},
+                        {"note", "exposure = poll time + td, lens clock"}};
+    j["scale"] = {{"relative_sigma", Num(res.scale_sigma_rel)},
+                  {"note",
+                   "1-sigma of the first-to-last body distance over that distance "
+                   "(covariance of the last pose; the first is fixed by the gauge)"}};
+  }
+  j["covariance_ok"] = res.covariance_ok;
+  j["ceres"] = {{"iterations", res.ceres_iterations}, {"final_cost", Num(res.final_cost)}};
+  nlohmann::json t = nlohmann::json::object();
+  for (const auto& s : res.timings) t[s.stage + "_s"] = Num(s.seconds);
+  j["timings"] = t;
+  nlohmann::json per = nlohmann::json::array();
+  for (const auto& f : res.frames) {
+    nlohmann::json e = {{"frame", f.frame},
+                        {"observations", f.observations},
+                        {"inliers", f.inliers},
+                        {"rms_px", Num(f.rms_px)},
+                        {"solved", f.solved}};
+    if (!f.note.empty()) e["note"] = f.note;
+    per.push_back(e);
+  }
+  j["per_frame"] = per;
+  j["warnings"] = res.warnings;
+  return WriteText(path, j.dump(1) + "\n");
+}
+
+Status WriteSolveOutputs(const std::string& out_dir, const SolverInput& in, const SolveResult& res,
+                         const SolveOptions& opt) {
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  if (ec) return Status::Fail(out_dir + ": cannot create folder: " + ec.message());
+  Status s = WriteCameraCsv(ShotPath(out_dir, "camera.csv"), in, res);
+  if (!s.ok()) return s;
+  s = WritePointsCsv(ShotPath(out_dir, "points.csv"), in, res);
+  if (!s.ok()) return s;
+  return WriteReportJson(ShotPath(out_dir, "report.json"), in, res, opt);
+}
+
+}  // namespace pt

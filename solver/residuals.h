@@ -1,0 +1,185 @@
+// Cost functions and the gauge manifold of the visual-inertial bundle
+// adjustment (docs/solver.md; ../shared/DESIGN.md "State and residuals").
+//
+// Parameter blocks (flat layouts of lie/manifold.h):
+//   T_W_B (7): [qx, qy, qz, qw, tx, ty, tz], pose of the body B in the world W
+//              (p_W = T_W_B p_B), metres; pt::SE3Manifold (right perturbation),
+//              or FirstPoseGaugeManifold for the first frame.
+//   p_W   (3): a landmark in W, metres.
+// The IMU residuals are imu/preintegration_factor.h's ImuPreintegrationCost
+// and ImuBiasRandomWalkCost.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "ceres/autodiff_cost_function.h"
+#include "ceres/autodiff_manifold.h"
+#include "ceres/sized_cost_function.h"
+#include "lensmodel/camera.h"
+#include "lie/se3.h"
+#include "lie/so3.h"
+
+namespace pt {
+
+// Reprojection residual of one track observation, whitened by the track
+// noise (pixels / sigma_px, 2 values, x then y):
+//   p_C = T_C_B (T_W_B^-1 p_W),   r = (Project_k(p_C) - uv_measured) / sigma_px,
+// where Project_k is the frame's own non-central CookeCamera (focus-dependent
+// intrinsics and distortion, entrance-pupil shift S1 r^2 + S2 r^4; seed
+// sections 13-17, ERRATA) and T_C_B = T_B_C(k)^-1 from the frame's pupil
+// position and lens centre. The camera must outlive the cost function.
+// Returns false (Ceres: evaluation failure) when the point does not project
+// (behind the ray origin, outside the valid region).
+struct ReprojectionResidual {
+  ReprojectionResidual(const CookeCamera* camera, const SE3d& T_C_B, const Eigen::Vector2d& uv,
+                       double sigma_px)
+      : camera_(camera), T_C_B_(T_C_B), uv_(uv), inv_sigma_(1.0 / sigma_px) {}
+
+  template <typename T>
+  bool operator()(const T* T_W_B, const T* p_W, T* residual) const {
+    using Vec3 = Eigen::Matrix<T, 3, 1>;
+    const SE3<T> T_W_B_ = SE3<T>::FromData(T_W_B);
+    const Vec3 p_B = T_W_B_.inverse() * Vec3(p_W[0], p_W[1], p_W[2]);
+    const Vec3 p_C = T_C_B_.cast<T>() * p_B;
+    T uv[2];
+    if (!camera_->Project(p_C.data(), uv)) return false;
+    residual[0] = (uv[0] - T(uv_.x())) * T(inv_sigma_);
+    residual[1] = (uv[1] - T(uv_.y())) * T(inv_sigma_);
+    return true;
+  }
+
+  static ceres::CostFunction* CreateAutoDiff(const CookeCamera* camera, const SE3d& T_C_B,
+                                             const Eigen::Vector2d& uv, double sigma_px) {
+    return new ceres::AutoDiffCostFunction<ReprojectionResidual, 2, 7, 3>(
+        new ReprojectionResidual(camera, T_C_B, uv, sigma_px));
+  }
+
+  const CookeCamera* camera_;
+  SE3d T_C_B_;
+  Eigen::Vector2d uv_;
+  double inv_sigma_;
+};
+
+// The same residual with analytic Jacobians (the solver's default: about 3x
+// faster than autodiff, which re-runs the projection's Newton step on Jets).
+// With p_B = R^T (p_W - t), p_C = R_C_B p_B + t_C_B and J = d uv / d p_C
+// (CookeCamera::Project, implicit-function theorem):
+//   d r / d p_W              = J R_C_B R^T / sigma
+//   d r / d upsilon          = -J R_C_B / sigma          (right perturbation
+//   d r / d omega            =  J R_C_B [p_B]x / sigma    T_W_B exp([upsilon; omega]))
+// The tangent Jacobian J_tan (2 x 6) is returned to Ceres as the ambient
+// 2 x 7 Jacobian J_tan * MinusJacobian(T_W_B), so that Ceres' product with the
+// SE3Manifold PlusJacobian gives back J_tan (MinusJacobian * PlusJacobian = I).
+// Tested against ReprojectionResidual (autodiff) in tests/solver.
+class ReprojectionCostAnalytic final : public ceres::SizedCostFunction<2, 7, 3> {
+ public:
+  ReprojectionCostAnalytic(const CookeCamera* camera, const SE3d& T_C_B, const Eigen::Vector2d& uv,
+                           double sigma_px)
+      : camera_(camera), T_C_B_(T_C_B), uv_(uv), inv_sigma_(1.0 / sigma_px) {}
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+
+ private:
+  const CookeCamera* camera_;
+  SE3d T_C_B_;
+  Eigen::Vector2d uv_;
+  double inv_sigma_;
+};
+
+// Gauge of an IMU-aided solve: the first frame's position and its yaw are
+// fixed, nothing else. Chart around a fixed reference pose (R_ref, t_ref):
+//   R(h) = Exp([h_x, h_y, 0]) R_ref,   t = t_ref,
+// h in R^2 (rad): a rotation of the reference about a HORIZONTAL world axis
+// (a pure "swing"; its twist about world z, the yaw, is exactly zero), so the
+// first frame can tilt freely (roll and pitch against gravity) but neither
+// turn about the vertical nor move.
+//   Plus(x, d):  h(x) = xy of Log(R_x R_ref^T);  R' = Exp([h + d, 0]) R_ref.
+//   Minus(y, x) = h(y) - h(x).
+// Valid for |h| < pi (tilts of less than 180 degrees from the reference).
+struct FirstPoseGaugeChart {
+  FirstPoseGaugeChart() = default;
+  FirstPoseGaugeChart(const Eigen::Quaterniond& q_ref, const Eigen::Vector3d& t_ref)
+      : q_ref_(q_ref.normalized()), t_ref_(t_ref) {}
+
+  template <typename T>
+  void Swing(const T* x, T* h) const {
+    const SO3<T> R = SO3<T>::FromData(x);
+    const SO3<T> R_ref(q_ref_.cast<T>());
+    const Eigen::Matrix<T, 3, 1> w = (R * R_ref.inverse()).log();
+    h[0] = w[0];
+    h[1] = w[1];
+  }
+
+  template <typename T>
+  bool Plus(const T* x, const T* delta, T* x_plus_delta) const {
+    T h[2];
+    Swing(x, h);
+    const Eigen::Matrix<T, 3, 1> w(h[0] + delta[0], h[1] + delta[1], T(0));
+    const SO3<T> R = SO3<T>::exp(w) * SO3<T>(q_ref_.cast<T>());
+    for (int i = 0; i < 4; ++i) x_plus_delta[i] = R.data()[i];
+    for (int i = 0; i < 3; ++i) x_plus_delta[4 + i] = T(t_ref_[i]);
+    return true;
+  }
+
+  template <typename T>
+  bool Minus(const T* y, const T* x, T* y_minus_x) const {
+    T hy[2], hx[2];
+    Swing(y, hy);
+    Swing(x, hx);
+    y_minus_x[0] = hy[0] - hx[0];
+    y_minus_x[1] = hy[1] - hx[1];
+    return true;
+  }
+
+  Eigen::Quaterniond q_ref_ = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d t_ref_ = Eigen::Vector3d::Zero();
+};
+
+using FirstPoseGaugeManifold = ceres::AutoDiffManifold<FirstPoseGaugeChart, 7, 2>;
+
+// Twist angle (rad) of rotation q about world z in its swing-twist
+// decomposition q = swing * twist_z: 2 atan2(q_z, q_w). The gauge keeps the
+// twist of R_W_B(first) R_ref^T at zero.
+inline double TwistAboutZ(const Eigen::Quaterniond& q) { return 2.0 * std::atan2(q.z(), q.w()); }
+
+// Weak prior on a 6-vector bias block [b_a; b_g]: r = (b - b0) / sigma,
+// per-component sigma (m/s^2, rad/s). Keeps the biases of a short or
+// unexciting shot at the documented MEMS-class magnitude.
+struct BiasPriorResidual {
+  BiasPriorResidual(const Eigen::Matrix<double, 6, 1>& b0, const Eigen::Matrix<double, 6, 1>& sigma)
+      : b0_(b0), inv_sigma_(sigma.cwiseInverse()) {}
+  template <typename T>
+  bool operator()(const T* b, T* r) const {
+    for (int i = 0; i < 6; ++i) r[i] = (b[i] - T(b0_[i])) * T(inv_sigma_[i]);
+    return true;
+  }
+  Eigen::Matrix<double, 6, 1> b0_, inv_sigma_;
+};
+
+// Weak prior on a scalar block (the time offset td): r = (x - x0) * inv_sigma.
+struct ScalarPriorResidual {
+  double x0, inv_sigma;
+  template <typename T>
+  bool operator()(const T* x, T* r) const {
+    r[0] = (x[0] - T(x0)) * T(inv_sigma);
+    return true;
+  }
+};
+
+// Scale anchor of a vision-only (--no-imu) solve: r = (|t_b - t_a| - s0) /
+// sigma, t the translations of two T_W_B blocks (metres). Fixes the one
+// remaining gauge freedom (scale) once the first pose is held constant.
+struct DistancePriorResidual {
+  DistancePriorResidual(double s0, double sigma) : s0_(s0), inv_sigma_(1.0 / sigma) {}
+  template <typename T>
+  bool operator()(const T* Ta, const T* Tb, T* r) const {
+    const T dx = Tb[4] - Ta[4], dy = Tb[5] - Ta[5], dz = Tb[6] - Ta[6];
+    r[0] = (ceres::sqrt(dx * dx + dy * dy + dz * dz + T(1e-18)) - T(s0_)) * T(inv_sigma_);
+    return true;
+  }
+  double s0_, inv_sigma_;
+};
+
+}  // namespace pt

@@ -1,0 +1,123 @@
+#include "solver/shot_input.h"
+
+#include <map>
+#include <unordered_map>
+
+#include "core/csv.h"
+
+namespace pt {
+
+Result<SolverInput> LoadSolverInput(const std::string& shot_dir,
+                                    const SolverInputOptions& options) {
+  SolverInput in;
+  in.shot_dir = shot_dir;
+  auto lens = ShotLens::Load(shot_dir, options.lens);
+  if (!lens.ok()) return Result<SolverInput>::Fail(lens.error());
+  in.manifest = lens->manifest();
+  for (const auto& w : lens->warnings()) in.warnings.push_back(w);
+
+  if (options.load_imu) {
+    auto imu = DecodeShotImu(shot_dir);
+    if (!imu.ok()) return Result<SolverInput>::Fail(imu.error());
+    in.imu = std::move(imu.value());
+    in.has_imu = true;
+    for (const auto& w : in.imu.report.warnings) in.warnings.push_back("imu: " + w);
+  }
+
+  // Frames: frames.csv rows with a poll time. Without the IMU stream the poll
+  // times are the nominal frame period (only used for time_s).
+  std::unordered_map<long long, int> frame_index;
+  int dropped_no_poll = 0;
+  const auto& rows = lens->frames();
+  for (size_t i = 0; i < rows.size(); ++i) {
+    FrameInput f;
+    f.frame = rows[i].frame;
+    if (in.has_imu) {
+      const auto poll = PollTimeNs(in.imu, uint32_t(f.frame));
+      const auto interp = poll ? poll : FrameTimeNs(in.imu, uint32_t(f.frame));
+      if (!interp) {
+        ++dropped_no_poll;
+        continue;
+      }
+      f.poll_ns = *interp;
+      f.poll_interpolated = !poll.has_value();
+    } else {
+      f.poll_ns = int64_t(double(f.frame - rows.front().frame) * 1e9 / in.manifest.fps + 0.5);
+      f.poll_interpolated = true;
+    }
+    CookeCamera cam = lens->CameraAtIndex(i);
+    const Eigen::Isometry3d T = cam.T_B_C();
+    f.T_B_C = SE3d(Eigen::Matrix3d(T.linear()), Eigen::Vector3d(T.translation()));
+    frame_index[f.frame] = int(in.frames.size());
+    in.frames.push_back(f);
+    in.cameras.push_back(std::move(cam));
+  }
+  if (dropped_no_poll > 0) {
+    in.warnings.push_back(std::to_string(dropped_no_poll) +
+                          " frames of frames.csv have no poll time in kdi.bin (not solved)");
+  }
+  if (in.frames.empty()) {
+    return Result<SolverInput>::Fail(ShotPath(shot_dir, "frames.csv") +
+                                     ": no frame with a poll time in kdi.bin");
+  }
+
+  const std::string tracks_path = ShotPath(shot_dir, "tracks.csv");
+  auto table = CsvTable::Read(tracks_path, {"frame", "track", "u", "v"});
+  if (!table.ok()) return Result<SolverInput>::Fail(table.error());
+  struct Raw {
+    int frame_index;
+    long long track;
+    Eigen::Vector2d uv;
+  };
+  std::vector<Raw> raw;
+  raw.reserve(table->rows());
+  std::map<long long, int> count;
+  int unknown_frame = 0;
+  for (size_t r = 0; r < table->rows(); ++r) {
+    auto fr = table->GetInt(r, "frame");
+    if (!fr.ok()) return Result<SolverInput>::Fail(fr.error());
+    auto tr = table->GetInt(r, "track");
+    if (!tr.ok()) return Result<SolverInput>::Fail(tr.error());
+    auto u = table->GetDouble(r, "u");
+    if (!u.ok()) return Result<SolverInput>::Fail(u.error());
+    auto v = table->GetDouble(r, "v");
+    if (!v.ok()) return Result<SolverInput>::Fail(v.error());
+    const auto it = frame_index.find(*fr);
+    if (it == frame_index.end()) {
+      ++unknown_frame;
+      continue;
+    }
+    raw.push_back({it->second, *tr, Eigen::Vector2d(*u, *v)});
+    ++count[*tr];
+  }
+  if (unknown_frame > 0) {
+    in.warnings.push_back("tracks.csv: " + std::to_string(unknown_frame) +
+                          " observations of frames without lens data or poll time (not used)");
+  }
+  std::unordered_map<long long, int> landmark;
+  int single = 0;
+  for (const auto& [track, n] : count) {
+    if (n < 2) {
+      ++single;
+      continue;
+    }
+    landmark[track] = int(in.track_ids.size());
+    in.track_ids.push_back(track);
+  }
+  if (single > 0) {
+    in.warnings.push_back("tracks.csv: " + std::to_string(single) +
+                          " tracks seen in one frame only (not used)");
+  }
+  in.observations.reserve(raw.size());
+  for (const auto& o : raw) {
+    const auto it = landmark.find(o.track);
+    if (it == landmark.end()) continue;
+    in.observations.push_back({o.frame_index, it->second, o.uv});
+  }
+  if (in.observations.empty()) {
+    return Result<SolverInput>::Fail(tracks_path + ": no track seen in two or more frames");
+  }
+  return in;
+}
+
+}  // namespace pt

@@ -1,0 +1,474 @@
+#include "solver/solve.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <sstream>
+
+#include "ceres/ceres.h"
+#include "core/frames.h"
+#include "imu/preintegration_factor.h"
+#include "lie/manifold.h"
+#include "solver/residuals.h"
+#include "solver/vi_init.h"
+
+namespace pt {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Seconds(Clock::time_point a) {
+  return std::chrono::duration<double>(Clock::now() - a).count();
+}
+
+void Progress(const SolveOptions& o, const std::string& msg) {
+  if (o.progress) o.progress(msg);
+}
+
+// Residual (pixels) of every observation at the current state; ok[i] false
+// when it does not project or its frame / point is not solved.
+void ComputeResiduals(const SolverInput& in, const SolveState& s, std::vector<Eigen::Vector2d>* r,
+                      std::vector<bool>* ok) {
+  const size_t n = in.observations.size();
+  r->assign(n, Eigen::Vector2d::Zero());
+  ok->assign(n, false);
+  for (size_t i = 0; i < n; ++i) {
+    const Observation& o = in.observations[i];
+    if (!s.frame_valid[o.frame_index] || !s.point_valid[o.landmark_index]) continue;
+    const SE3d T_W_C = CameraPose(in, s, o.frame_index);
+    const Eigen::Vector3d p_W(s.points[o.landmark_index].data());
+    const Eigen::Vector3d p_C = T_W_C.inverse() * p_W;
+    Eigen::Vector2d uv;
+    if (!in.cameras[o.frame_index].Project(p_C, &uv)) continue;
+    (*r)[i] = uv - o.uv;
+    (*ok)[i] = (*r)[i].allFinite();
+  }
+}
+
+double MedianOf(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+struct BaOutcome {
+  int iterations = 0;
+  double cost = 0;
+  bool usable = false;
+  std::string message;
+  double td_sigma = 0;
+  std::array<double, 6> bias_sigma{};
+  double scale_sigma_rel = 0;
+  bool covariance_ok = false;
+};
+
+// One bundle adjustment over the observations with use[i] = true, at the
+// state's current biases / td as the preintegration linearisation point.
+BaOutcome BundleAdjust(const SolverInput& in, const SolveOptions& opt, double sigma_px,
+                       const std::vector<bool>& use, bool covariance, SolveState* s,
+                       std::vector<std::string>* warnings) {
+  BaOutcome out;
+  const int nf = int(in.frames.size());
+  const int nl = int(in.track_ids.size());
+  ceres::Problem::Options popt;
+  popt.manifold_ownership = ceres::TAKE_OWNERSHIP;
+  popt.loss_function_ownership = ceres::TAKE_OWNERSHIP;
+  popt.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(popt);
+
+  // Observation counts per point and frame (only points seen twice are used).
+  std::vector<int> nobs_point(nl, 0);
+  for (size_t i = 0; i < use.size(); ++i) {
+    if (use[i]) ++nobs_point[in.observations[i].landmark_index];
+  }
+  const double td_lin = s->td_s;
+  FrameWindows win;
+  if (opt.use_imu) win = PreintegrateFrameWindows(in, opt.imu_noise, td_lin, s->bias);
+
+  int first = -1, last = -1;
+  for (int k = 0; k < nf; ++k) {
+    if (!s->frame_valid[k]) continue;
+    if (first < 0) first = k;
+    last = k;
+  }
+  if (first < 0) {
+    out.message = "no frame to solve";
+    return out;
+  }
+  auto add_pose = [&](int k) {
+    double* x = s->T_W_B[k].data();
+    if (problem.HasParameterBlock(x)) return;
+    if (k == first) {
+      const SE3d T = SE3d::FromData(x);
+      if (opt.use_imu) {
+        problem.AddParameterBlock(x, 7,
+                                  new FirstPoseGaugeManifold(new FirstPoseGaugeChart(
+                                      T.unit_quaternion(), T.translation())));
+      } else {
+        problem.AddParameterBlock(x, 7, new SE3Manifold);
+        problem.SetParameterBlockConstant(x);
+      }
+    } else {
+      problem.AddParameterBlock(x, 7, new SE3Manifold);
+    }
+  };
+  add_pose(first);
+
+  // Reprojection.
+  for (size_t i = 0; i < use.size(); ++i) {
+    if (!use[i]) continue;
+    const Observation& o = in.observations[i];
+    if (!s->frame_valid[o.frame_index] || !s->point_valid[o.landmark_index]) continue;
+    if (nobs_point[o.landmark_index] < 2) continue;
+    add_pose(o.frame_index);
+    problem.AddResidualBlock(
+        new ReprojectionCostAnalytic(&in.cameras[o.frame_index],
+                                     in.frames[o.frame_index].T_B_C.inverse(), o.uv, sigma_px),
+        new ceres::HuberLoss(opt.huber_sigmas), s->T_W_B[o.frame_index].data(),
+        s->points[o.landmark_index].data());
+  }
+
+  // Inertial.
+  bool any_imu = false;
+  double* td = &s->td_s;
+  if (opt.use_imu) {
+    int prev = -1;
+    for (int k = first; k <= last; ++k) {
+      if (!s->frame_valid[k]) continue;
+      if (prev >= 0) {
+        // Windows prev -> k: compose the frame windows in between.
+        bool covered = true;
+        PreintegratedImu pim;
+        for (int m = prev; m < k; ++m) {
+          if (!win.valid[m]) {
+            covered = false;
+            break;
+          }
+          pim = (m == prev) ? win.pim[m] : ComposePreintegrated(pim, win.pim[m]);
+        }
+        if (covered) {
+          ceres::CostFunction* imu_cost = nullptr;
+          ceres::CostFunction* rw_cost = nullptr;
+          try {
+            imu_cost = ImuPreintegrationCost::Create(pim, GravityW(), td_lin);
+            rw_cost = ImuBiasRandomWalkCost::Create(pim.bias_rw_cov);
+          } catch (const std::exception& e) {
+            delete imu_cost;
+            warnings->push_back("frame " + std::to_string(in.frames[prev].frame) +
+                                ": IMU window skipped (" + e.what() + ")");
+          }
+          if (imu_cost && rw_cost) {
+            add_pose(prev);
+            add_pose(k);
+            problem.AddResidualBlock(imu_cost, nullptr, s->T_W_B[prev].data(), s->v_W[prev].data(),
+                                     s->bias[prev].data(), s->T_W_B[k].data(), s->v_W[k].data(),
+                                     td);
+            problem.AddResidualBlock(rw_cost, nullptr, s->bias[prev].data(), s->bias[k].data());
+            any_imu = true;
+          }
+        }
+      }
+      prev = k;
+    }
+  }
+  if (any_imu) {
+    // Weak priors: biases of the first IMU frame, td.
+    int fb = -1;
+    for (int k = first; k <= last && fb < 0; ++k) {
+      if (problem.HasParameterBlock(s->bias[k].data())) fb = k;
+    }
+    Eigen::Matrix<double, 6, 1> b0 = Eigen::Matrix<double, 6, 1>::Zero(), sig;
+    sig << Eigen::Vector3d::Constant(opt.accel_bias_prior_sigma),
+        Eigen::Vector3d::Constant(opt.gyro_bias_prior_sigma);
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<BiasPriorResidual, 6, 6>(new BiasPriorResidual(b0, sig)),
+        nullptr, s->bias[fb].data());
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ScalarPriorResidual, 1, 1>(
+                                 new ScalarPriorResidual{0.0, 1.0 / opt.td_prior_sigma_s}),
+                             nullptr, td);
+  } else if (!opt.use_imu && last != first) {
+    // Vision only: hold the scale by the first-last distance.
+    const Eigen::Vector3d ta(s->T_W_B[first][4], s->T_W_B[first][5], s->T_W_B[first][6]);
+    const Eigen::Vector3d tb(s->T_W_B[last][4], s->T_W_B[last][5], s->T_W_B[last][6]);
+    const double d = std::max((tb - ta).norm(), 1e-3);
+    if (problem.HasParameterBlock(s->T_W_B[last].data())) {
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DistancePriorResidual, 1, 7, 7>(
+                                   new DistancePriorResidual(d, 1e-4 * d)),
+                               nullptr, s->T_W_B[first].data(), s->T_W_B[last].data());
+    }
+  }
+
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::SPARSE_SCHUR;
+  if (!ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) &&
+      !ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE)) {
+    so.linear_solver_type = ceres::DENSE_SCHUR;
+  }
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  std::vector<double*> blocks;
+  problem.GetParameterBlocks(&blocks);
+  for (double* b : blocks) {
+    const bool is_point = problem.ParameterBlockSize(b) == 3 && b >= s->points.front().data() &&
+                          b <= s->points.back().data();
+    ordering->AddElementToGroup(b, is_point ? 0 : 1);
+  }
+  so.linear_solver_ordering = ordering;
+  so.num_threads = std::max(1, opt.num_threads);
+  so.max_num_iterations = opt.max_iterations;
+  so.function_tolerance = 1e-6;
+  so.gradient_tolerance = 1e-10;
+  so.parameter_tolerance = 1e-8;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  out.iterations = int(summary.iterations.size());
+  out.cost = summary.final_cost;
+  out.usable = summary.IsSolutionUsable();
+  out.message = summary.BriefReport();
+
+  if (covariance && out.usable && any_imu) {
+    int fb = -1;
+    for (int k = first; k <= last && fb < 0; ++k) {
+      if (problem.HasParameterBlock(s->bias[k].data())) fb = k;
+    }
+    std::vector<std::pair<const double*, const double*>> pairs = {
+        {td, td}, {s->bias[fb].data(), s->bias[fb].data()}};
+    const bool has_last = last != first && problem.HasParameterBlock(s->T_W_B[last].data());
+    if (has_last) pairs.push_back({s->T_W_B[last].data(), s->T_W_B[last].data()});
+    // SuiteSparseQR first; its rank test can flag a nearly flat direction, so
+    // Eigen's sparse QR is the fallback.
+    ceres::Covariance::Options copt;
+    copt.num_threads = std::max(1, opt.num_threads);
+    copt.algorithm_type = ceres::SPARSE_QR;
+    copt.apply_loss_function = true;
+    auto cov = std::make_unique<ceres::Covariance>(copt);
+    bool computed = cov->Compute(pairs, &problem);
+    if (!computed && ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE)) {
+      copt.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+      cov = std::make_unique<ceres::Covariance>(copt);
+      computed = cov->Compute(pairs, &problem);
+      if (computed) warnings->push_back("covariance: computed with Eigen's sparse QR");
+    }
+    if (computed) {
+      double c_td = 0;
+      cov->GetCovarianceBlock(td, td, &c_td);
+      out.td_sigma = std::sqrt(std::max(0.0, c_td));
+      Eigen::Matrix<double, 6, 6, Eigen::RowMajor> cb;
+      cov->GetCovarianceBlock(s->bias[fb].data(), s->bias[fb].data(), cb.data());
+      for (int i = 0; i < 6; ++i) out.bias_sigma[i] = std::sqrt(std::max(0.0, cb(i, i)));
+      if (has_last) {
+        Eigen::Matrix<double, 6, 6, Eigen::RowMajor> cp;
+        cov->GetCovarianceBlockInTangentSpace(s->T_W_B[last].data(), s->T_W_B[last].data(),
+                                             cp.data());
+        const SE3d Tl = SE3d::FromData(s->T_W_B[last].data());
+        const SE3d Tf = SE3d::FromData(s->T_W_B[first].data());
+        const Eigen::Matrix3d Rl = Tl.so3().matrix();
+        const Eigen::Matrix3d c_t = Rl * cp.topLeftCorner<3, 3>() * Rl.transpose();
+        const Eigen::Vector3d d = Tl.translation() - Tf.translation();
+        if (d.norm() > 1e-6) {
+          const Eigen::Vector3d u = d.normalized();
+          out.scale_sigma_rel = std::sqrt(std::max(0.0, u.dot(c_t * u))) / d.norm();
+        }
+      }
+      out.covariance_ok = true;
+    } else {
+      warnings->push_back("covariance: ceres::Covariance failed (rank-deficient problem?)");
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+SE3d CameraPose(const SolverInput& input, const SolveState& state, int k) {
+  return SE3d::FromData(state.T_W_B[k].data()) * input.frames[k].T_B_C;
+}
+
+Result<SolveResult> SolveLoaded(const SolverInput& in, const SolveOptions& opt) {
+  SolveResult res;
+  const auto t_all = Clock::now();
+  const int nf = int(in.frames.size());
+  const size_t no = in.observations.size();
+  for (const auto& w : in.warnings) res.warnings.push_back(w);
+  if (opt.use_imu && !in.has_imu) {
+    return Result<SolveResult>::Fail("solve: the shot has no inertial stream; use --no-imu");
+  }
+
+  // Initialisation.
+  auto t0 = Clock::now();
+  Progress(opt, "init: gyro rotations + linear visual-inertial structure");
+  InitReport init;
+  SolveState& s = res.state;
+  const Status st = InitializeStates(in, opt, &s, &init);
+  if (!st.ok()) return Result<SolveResult>::Fail(st.error());
+  for (const auto& w : init.warnings) res.warnings.push_back(w);
+  res.timings.push_back({"init", Seconds(t0)});
+  {
+    std::ostringstream m;
+    m << "init: " << init.imu_windows << " IMU windows (" << init.uncovered_windows
+      << " not covered), |g| " << init.gravity_norm << ", median depth " << init.median_depth_m
+      << " m, median parallax " << init.parallax_deg << " deg";
+    Progress(opt, m.str());
+  }
+  if (init.parallax_deg < 0.5) {
+    res.warnings.push_back("little parallax (median " + std::to_string(init.parallax_deg) +
+                           " deg): depths and translation are weakly observed");
+  }
+
+  // Frames that cannot be solved: no IMU link and too few observations.
+  std::vector<int> nobs_frame(nf, 0);
+  for (const auto& o : in.observations) ++nobs_frame[o.frame_index];
+  const FrameWindows win0 =
+      opt.use_imu ? PreintegrateFrameWindows(in, opt.imu_noise, 0.0) : FrameWindows{};
+  auto imu_linked = [&](int k) {
+    if (!opt.use_imu) return false;
+    return (k > 0 && win0.valid[k - 1]) || (k + 1 < nf && win0.valid[k]);
+  };
+  res.frames.resize(nf);
+  for (int k = 0; k < nf; ++k) {
+    res.frames[k].frame = in.frames[k].frame;
+    if (nobs_frame[k] < opt.min_observations_per_frame && !imu_linked(k)) {
+      s.frame_valid[k] = false;
+      res.frames[k].note = "too few observations and no inertial link";
+    }
+  }
+
+  // Observations usable at the initial state.
+  std::vector<Eigen::Vector2d> r;
+  std::vector<bool> ok;
+  ComputeResiduals(in, s, &r, &ok);
+  std::vector<bool> use = ok;
+
+  double sigma = opt.noise_px > 0 ? opt.noise_px : opt.initial_noise_px;
+  // Stage 1: solve from the initialisation (the outlier rounds below rebuild
+  // the problem, i.e. relinearise the preintegration at the new biases and td).
+  t0 = Clock::now();
+  for (int pass = 0; pass < 1; ++pass) {
+    const BaOutcome o = BundleAdjust(in, opt, sigma, use, false, &s, &res.warnings);
+    res.ceres_iterations += o.iterations;
+    Progress(opt, "solve " + std::to_string(pass + 1) + ": " + o.message);
+    if (!o.usable) return Result<SolveResult>::Fail("solve: Ceres failed: " + o.message);
+    ComputeResiduals(in, s, &r, &ok);
+    for (size_t i = 0; i < no; ++i) use[i] = use[i] && ok[i];
+  }
+  res.timings.push_back({"bundle_adjustment", Seconds(t0)});
+
+  // Stage 2: outlier rejection rounds.
+  t0 = Clock::now();
+  BaOutcome last;
+  for (int round = 0; round < std::max(1, opt.outlier_rounds); ++round) {
+    ComputeResiduals(in, s, &r, &ok);
+    std::vector<double> axis;
+    axis.reserve(2 * no);
+    for (size_t i = 0; i < no; ++i) {
+      if (!use[i] || !ok[i]) continue;
+      axis.push_back(std::abs(r[i].x()));
+      axis.push_back(std::abs(r[i].y()));
+    }
+    const double sigma_robust = 1.4826 * MedianOf(axis);
+    if (opt.noise_px <= 0 && sigma_robust > 0) sigma = sigma_robust;
+    const double thr = opt.outlier_threshold * (sigma_robust > 0 ? sigma_robust : sigma);
+    int rejected = 0;
+    for (size_t i = 0; i < no; ++i) {
+      use[i] = ok[i] && r[i].norm() <= thr;
+      if (!use[i]) ++rejected;
+    }
+    Progress(opt, "outliers: robust sigma " + std::to_string(sigma_robust) + " px, " +
+                      std::to_string(rejected) + " observations beyond " + std::to_string(thr) +
+                      " px");
+    const bool final_round = round + 1 >= std::max(1, opt.outlier_rounds);
+    last =
+        BundleAdjust(in, opt, sigma, use, final_round && opt.compute_covariance, &s, &res.warnings);
+    res.ceres_iterations += last.iterations;
+    Progress(opt, "re-solve " + std::to_string(round + 1) + ": " + last.message);
+    if (!last.usable) return Result<SolveResult>::Fail("solve: Ceres failed: " + last.message);
+  }
+  res.timings.push_back({"outliers_and_resolve", Seconds(t0)});
+  res.final_cost = last.cost;
+  res.td_sigma_s = last.td_sigma;
+  res.bias_sigma = last.bias_sigma;
+  res.scale_sigma_rel = last.scale_sigma_rel;
+  res.covariance_ok = last.covariance_ok;
+  res.noise_px = sigma;
+
+  // Final statistics; frames / points that are not finite are not solved.
+  ComputeResiduals(in, s, &r, &ok);
+  std::vector<int> point_inliers(in.track_ids.size(), 0);
+  for (size_t i = 0; i < no; ++i) {
+    if (use[i] && ok[i]) ++point_inliers[in.observations[i].landmark_index];
+  }
+  for (size_t j = 0; j < s.points.size(); ++j) {
+    const bool finite = std::isfinite(s.points[j][0]) && std::isfinite(s.points[j][1]) &&
+                        std::isfinite(s.points[j][2]);
+    if (!finite || point_inliers[j] < 2) s.point_valid[j] = false;
+  }
+  ComputeResiduals(in, s, &r, &ok);
+  res.inlier.assign(no, false);
+  std::vector<double> sum2(nf, 0.0);
+  double tot2 = 0, all2 = 0;
+  int nall = 0;
+  for (size_t i = 0; i < no; ++i) {
+    const int k = in.observations[i].frame_index;
+    ++res.frames[k].observations;
+    if (!ok[i]) continue;
+    all2 += r[i].squaredNorm();
+    ++nall;
+    if (!use[i]) continue;
+    res.inlier[i] = true;
+    ++res.frames[k].inliers;
+    sum2[k] += r[i].squaredNorm();
+    tot2 += r[i].squaredNorm();
+    ++res.inliers;
+  }
+  res.observations = int(no);
+  res.rejected = res.observations - res.inliers;
+  res.rms_px = res.inliers > 0 ? std::sqrt(tot2 / (2.0 * res.inliers)) : 0.0;
+  res.rms_all_px = nall > 0 ? std::sqrt(all2 / (2.0 * nall)) : 0.0;
+  for (int k = 0; k < nf; ++k) {
+    FrameReport& f = res.frames[k];
+    f.rms_px = f.inliers > 0 ? std::sqrt(sum2[k] / (2.0 * f.inliers)) : 0.0;
+    bool finite = true;
+    for (double x : s.T_W_B[k]) finite = finite && std::isfinite(x);
+    if (!finite) {
+      s.frame_valid[k] = false;
+      f.note = "solution not finite";
+    }
+    if (s.frame_valid[k] && f.inliers < opt.min_observations_per_frame && !imu_linked(k)) {
+      s.frame_valid[k] = false;
+      f.note = "too few inliers and no inertial link";
+    }
+    f.solved = s.frame_valid[k];
+    if (!f.solved) {
+      res.warnings.push_back("frame " + std::to_string(f.frame) + " not solved: " + f.note);
+    }
+  }
+  res.landmarks = int(std::count(s.point_valid.begin(), s.point_valid.end(), true));
+  res.timings.push_back({"total", Seconds(t_all)});
+  return res;
+}
+
+Result<SolveResult> SolveShot(const std::string& shot_dir, const SolveOptions& options,
+                              SolverInput* input_out) {
+  const auto t0 = Clock::now();
+  SolverInputOptions io;
+  io.lens.camera.pupil_shift = options.pupil_shift;
+  io.lens.fixed_focus = options.fixed_focus;
+  io.load_imu = true;  // the gyro seeds the rotations even under --no-imu
+  Progress(options, "loading " + shot_dir);
+  auto in = LoadSolverInput(shot_dir, io);
+  if (!in.ok()) return Result<SolveResult>::Fail(in.error());
+  const double load_s = Seconds(t0);
+  {
+    std::ostringstream m;
+    m << "loaded " << in->frames.size() << " frames, " << in->track_ids.size() << " tracks, "
+      << in->observations.size() << " observations, " << in->imu.accel.size() << " accel / "
+      << in->imu.gyro.size() << " gyro samples";
+    Progress(options, m.str());
+  }
+  auto res = SolveLoaded(in.value(), options);
+  if (res.ok()) res->timings.insert(res->timings.begin(), {"load", load_s});
+  if (input_out) *input_out = std::move(in.value());
+  return res;
+}
+
+}  // namespace pt

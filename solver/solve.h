@@ -1,0 +1,112 @@
+// The solve: shot tracks + inertial stream + per-frame Cooke cameras ->
+// camera motion (docs/solver.md, ../shared/DESIGN.md, issue 5).
+//
+//   SolverInput (solver/shot_input.h)
+//     -> InitializeStates (solver/vi_init.h): gyro rotations, linear
+//        visual-inertial structure / velocity / gravity / accel-bias solve
+//     -> BundleAdjust: Ceres, reprojection (robust) + IMU preintegration +
+//        bias random walk, one time offset td; relinearised, outliers
+//        rejected, re-solved
+//     -> SolveResult (camera.csv, points.csv, report.json: solver/outputs.h)
+//
+// Time: exposure(frame k) = poll(frame k) + td on the lens clock (ns, zero at
+// the first poll). World W: z up, gravity (0, 0, -9.80665) m/s^2, metres;
+// origin = the first frame's body position from the initialisation, yaw = the
+// gyro's first-frame orientation (both fixed by the gauge).
+#pragma once
+
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/result.h"
+#include "imu/imu_noise.h"
+#include "solver/shot_input.h"
+
+namespace pt {
+
+struct SolveOptions {
+  bool use_imu = true;            // false: --no-imu (vision-only bundle adjustment)
+  bool pupil_shift = true;        // false: --no-pupil-shift (central camera)
+  bool fixed_focus = false;       // true: --fixed-focus (first frame's lens everywhere)
+  int num_threads = 2;            // Ceres threads
+  double noise_px = 0.0;          // track noise sigma (px per axis); 0: estimated (MAD)
+  double initial_noise_px = 0.5;  // sigma used before it is estimated
+  double huber_sigmas = 2.0;      // Huber loss threshold, in track-noise sigmas
+  // Rejection: observation norm > outlier_threshold * sigma_robust, where
+  // sigma_robust = 1.4826 MAD of the per-axis residuals. 3.44 = the 99.73%
+  // quantile ("3 sigma") of the norm of a 2D Gaussian.
+  double outlier_threshold = 3.44;
+  int outlier_rounds = 2;         // reject + re-solve rounds
+  int max_iterations = 60;        // per Ceres solve
+  double default_depth_m = 10.0;  // prior depth of points without parallax
+  ImuNoiseParams imu_noise;       // documented MEMS class (imu/imu_noise.h)
+  // Priors on the first frame's biases, 1 sigma: a factory-calibrated MEMS
+  // class (K61 calibration leaves a few mg of accelerometer bias). On a short
+  // shot with little rotation the accelerometer bias and the tilt of gravity
+  // are one degeneracy (delta tilt ~ b_a / 9.81): this prior then sets the
+  // tilt uncertainty (0.03 m/s^2 ~ 0.18 deg); see docs/solver.md.
+  double accel_bias_prior_sigma = 0.03;  // m/s^2
+  double gyro_bias_prior_sigma = 0.01;   // rad/s
+  double td_prior_sigma_s = 0.02;        // td ~ 0 +- 20 ms
+  int min_observations_per_frame = 6;    // fewer inliers and no IMU: frame not solved
+  bool compute_covariance = true;
+  std::function<void(const std::string&)> progress;  // stderr lines from the CLI
+};
+
+// The estimated state, flat blocks in the layouts of solver/residuals.h.
+struct SolveState {
+  std::vector<std::array<double, 7>> T_W_B;   // per frame [qx,qy,qz,qw,tx,ty,tz]
+  std::vector<std::array<double, 3>> v_W;     // per frame, m/s
+  std::vector<std::array<double, 6>> bias;    // per frame [b_a; b_g]
+  double td_s = 0.0;                          // camera-to-lens-clock offset, s
+  std::vector<std::array<double, 3>> points;  // per landmark, W
+  std::vector<bool> point_valid;              // landmark solved
+  std::vector<bool> frame_valid;              // frame solved
+};
+
+struct FrameReport {
+  long long frame = 0;
+  int observations = 0, inliers = 0;
+  double rms_px = 0;  // per-axis RMS of the inlier residuals, px
+  bool solved = false;
+  std::string note;  // why not solved
+};
+
+struct StageTiming {
+  std::string stage;
+  double seconds = 0;
+};
+
+struct SolveResult {
+  SolveState state;
+  std::vector<bool> inlier;  // per observation of SolverInput
+  std::vector<FrameReport> frames;
+  double rms_px = 0;      // per-axis RMS over all inliers, px
+  double rms_all_px = 0;  // over all observations that project
+  int observations = 0, inliers = 0, rejected = 0;
+  double noise_px = 0;  // sigma used in the final solve (given or estimated)
+  int landmarks = 0;    // solved landmarks
+  // 1-sigma from ceres::Covariance (0 when not computed).
+  double td_sigma_s = 0;
+  std::array<double, 6> bias_sigma{};  // first frame [b_a; b_g]
+  double scale_sigma_rel = 0;          // relative 1-sigma of the travelled distance
+  bool covariance_ok = false;
+  int ceres_iterations = 0;
+  double final_cost = 0;
+  std::vector<StageTiming> timings;
+  std::vector<std::string> warnings;
+};
+
+// Runs the whole solve on an input already loaded. Never reads truth/.
+Result<SolveResult> SolveLoaded(const SolverInput& input, const SolveOptions& options);
+
+// Loads SHOT (LoadSolverInput with the options' lens and IMU switches) and solves.
+Result<SolveResult> SolveShot(const std::string& shot_dir, const SolveOptions& options,
+                              SolverInput* input_out = nullptr);
+
+// Camera pose of frame k: T_W_C = T_W_B(k) T_B_C(k).
+SE3d CameraPose(const SolverInput& input, const SolveState& state, int k);
+
+}  // namespace pt
