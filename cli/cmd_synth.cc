@@ -21,6 +21,9 @@ struct SynthArgs {
   std::vector<int> drop_polls;
   bool carry_over = false;
   bool quiet = false;
+  bool images = false;
+  double noise_px = 0.3;
+  double outliers = 0.02;
 };
 
 std::string ScenarioList() {
@@ -69,6 +72,14 @@ void Setup(CLI::App& app) {
       ->delimiter(',');
   cmd->add_flag("--drop-keeps-bursts", args->carry_over,
                 "a dropped poll's bursts are delivered by the next poll (default: lost with it)");
+  cmd->add_option("--noise-px", args->noise_px,
+                  "Gaussian noise of tracks.csv per axis, pixels (default 0.3)")
+      ->check(CLI::Range(0.0, 99.0));
+  cmd->add_option("--outliers", args->outliers,
+                  "share of gross outliers in tracks.csv (5-50 px offsets; default 0.02)")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_flag("--images", args->images,
+                "also render the plate to images/frame_%06d.png through the exact lens");
   cmd->add_flag("-q,--quiet", args->quiet, "no progress or summary output");
   cmd->callback([args]() {
     pt::synth::SynthOptions options;
@@ -80,6 +91,8 @@ void Setup(CLI::App& app) {
     options.td_s = args->td_ms * 1e-3;
     options.drop_polls = args->drop_polls;
     options.dropped_bursts_carry_over = args->carry_over;
+    options.tracks.noise_px = args->noise_px;
+    options.tracks.outlier_fraction = args->outliers;
     std::string why;
     if (!options.Check(&why)) pt::cli::Fail("synth", why, 2);
 

@@ -73,6 +73,27 @@ SynthLens DefaultSynthLens32mm() {
   return L;
 }
 
+SynthLens WideSynthLens18mm() {
+  SynthLens L;
+  L.name = "S7/i 18mm";
+  L.S_min_mm = 250.0;
+  L.a_nom_mm = 45.4;
+  L.poly[kF] = {17.95, 0.92, 0.28, -0.08};  // 17.95 mm at infinity, 19.07 mm at S_min
+  L.poly[kCx] = {0.042, -0.0020, 0.0030, -0.0004};
+  L.poly[kCy] = {-0.031, 0.0025, -0.0015, 0.0008};
+  L.poly[kK1] = {0.0455, -0.0021, 0.0012, 0.0004};
+  L.poly[kK2] = {-0.0061, 0.0008, -0.0001, 0.0};
+  L.poly[kK3] = {0.0012, -0.0002, 0.0, 0.0};
+  L.poly[kP1] = {5.0e-5, -1.2e-5, 3.0e-6, 0.0};
+  L.poly[kP2] = {-1.1e-4, 2.0e-5, -4.0e-6, 0.0};
+  L.poly[kS1] = {-6.1, 0.8, -0.25, 0.05};
+  L.poly[kS2] = {-2.4, 0.3, 0.0, 0.0};
+  L.entrance_pupil_poly_dn = {96.4, 17.5, -2.2};
+  L.shading = {0.36, 0.09, 0.02, 0.52, 0.41, 0.80, -0.07, 0.012, 0.71, -0.05, 0.004, 0.0};
+  L.shading[11] = L.a_nom_mm / 2.0;
+  return L;
+}
+
 SE3d SynthT_B_C(double cx_mm, double cy_mm, double entrance_pupil_mm) {
   const SE3d T_FP_B(R_FP_B(), t_FP_B());
   const SE3d T_FP_C(R_FP_C(), Eigen::Vector3d(cx_mm, -cy_mm, -entrance_pupil_mm) * 1e-3);

@@ -50,6 +50,9 @@ struct SynthLens {
 
 // A 32 mm spherical S7/i-like prime (values of a realistic lens, chosen here).
 SynthLens DefaultSynthLens32mm();
+// An 18 mm wide spherical prime (focus_pull): stronger barrel distortion,
+// larger off-axis pupil shift (S1, S2), 6% focus breathing, S_min 250 mm.
+SynthLens WideSynthLens18mm();
 
 // T_B_C at one frame: cx, cy in mm from the lens polynomials at the frame's
 // focus, entrance pupil in mm as written to frames.csv.

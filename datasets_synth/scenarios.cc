@@ -1,5 +1,6 @@
 #include "datasets_synth/scenarios.h"
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -24,6 +25,102 @@ CookeExampleTimeline MakeCookeExampleTimeline(double duration_s) {
 }
 
 namespace {
+
+// ---------------------------------------------------------------------------
+// Shared pieces of the camera-motion scenarios.
+
+// A level camera looking along W +y: C x = W x, C y (down) = W -z, C z = W y.
+Eigen::Matrix3d R_W_C_level() {
+  Eigen::Matrix3d R;
+  R.col(0) = Eigen::Vector3d::UnitX();
+  R.col(1) = -Eigen::Vector3d::UnitZ();
+  R.col(2) = Eigen::Vector3d::UnitY();
+  return R;
+}
+
+// R_B_C (focus-independent part of T_B_C).
+Eigen::Matrix3d R_B_C() { return R_FP_B().transpose() * R_FP_C(); }
+
+// A camera move as a tripod head describes it: pan (about W up, positive to
+// the left), then tilt (about the panned camera's x, positive up), then roll
+// (about its optical axis), all body-fixed in this order from a level camera
+// looking along W +y; position = the path of the pivot point (a body-fixed
+// point, normally the entrance pupil at the first frame's focus).
+struct CameraMove {
+  ScalarProfile pan, tilt, roll;       // rad
+  std::array<ScalarProfile, 3> pivot;  // m, in W
+};
+
+std::unique_ptr<ParametricTrajectory> MakeCameraTrajectory(const CameraMove& m,
+                                                           const Eigen::Vector3d& pivot_B) {
+  const Eigen::Matrix3d RBC = R_B_C();
+  const Eigen::Matrix3d R_W_B0 = R_W_C_level() * RBC.transpose();
+  std::vector<AxisRotation> chain(3);
+  chain[0].axis_B = RBC * Eigen::Vector3d(0, -1, 0);  // C up
+  chain[0].angle = m.pan;
+  chain[1].axis_B = RBC * Eigen::Vector3d(1, 0, 0);  // C x
+  chain[1].angle = m.tilt;
+  chain[2].axis_B = RBC * Eigen::Vector3d(0, 0, 1);  // C z
+  chain[2].angle = m.roll;
+  auto traj = std::make_unique<ParametricTrajectory>(SO3d(R_W_B0), std::move(chain), m.pivot);
+  traj->SetPivot(pivot_B);
+  return traj;
+}
+
+// The entrance pupil in B at one focus (the C origin).
+Eigen::Vector3d PupilInBody(const SynthLens& lens, double focus_mm) {
+  return SynthT_B_C(lens.Param(kCx, focus_mm), lens.Param(kCy, focus_mm),
+                    lens.EntrancePupilMm(focus_mm))
+      .translation();
+}
+
+// Frame times as fractions of the shot (k / n), for per-frame lens settings.
+template <class Fn>
+std::vector<double> PerFrame(const ScenarioContext& c, Fn fn) {
+  std::vector<double> v(size_t(c.n_frames));
+  const double T = c.n_frames / c.fps;
+  for (int k = 0; k < c.n_frames; ++k) v[size_t(k)] = fn(k / c.fps, T);
+  return v;
+}
+
+// Minimum-jerk blend from a to b over [t0, t1].
+double Blend(double t, double t0, double t1, double a, double b) {
+  return a + (b - a) * MinimumJerkStep((t - t0) / (t1 - t0))[0];
+}
+
+// A room of walls facing inwards (no ceiling) over a ground rectangle.
+// Returns the ids: ground, back (y1), front (y0), left (x0), right (x1).
+std::array<int, 5> AddRoom(Scene& scene, double x0, double x1, double y0, double y1, double h,
+                           int texture0, bool plain_right = false) {
+  using V = Eigen::Vector3d;
+  std::array<int, 5> id{};
+  id[0] = scene.AddRectangle("ground", texture0, V(x0, y0, 0), V::UnitX(), V::UnitY(), x1 - x0,
+                             y1 - y0);
+  id[1] = scene.AddRectangle("wall_back", texture0 + 1, V(x0, y1, 0), V::UnitX(), V::UnitZ(),
+                             x1 - x0, h);
+  id[2] = scene.AddRectangle("wall_front", texture0 + 2, V(x1, y0, 0), -V::UnitX(), V::UnitZ(),
+                             x1 - x0, h);
+  id[3] = scene.AddRectangle("wall_left", texture0 + 3, V(x0, y0, 0), V::UnitY(), V::UnitZ(),
+                             y1 - y0, h);
+  id[4] = scene.AddRectangle("wall_right", plain_right ? kPlainTexture : texture0 + 4, V(x1, y1, 0),
+                             -V::UnitY(), V::UnitZ(), y1 - y0, h);
+  return id;
+}
+
+// Points on one surface at `density` per m^2 (at least one), each with a mark
+// of about `mark_px` pixels radius seen from `eye_W` through a lens of
+// principal distance f_mm and pixel pitch pitch_mm.
+void SamplePoints(Scene& scene, int surface, double density, Rng& rng, const Eigen::Vector3d& eye_W,
+                  double f_mm, double pitch_mm, double mark_px = 4.0) {
+  const SceneSurface& s = scene.surfaces()[size_t(surface)];
+  const int n = std::max(1, int(std::lround(density * s.size_u_m * s.size_v_m)));
+  const double dist = (s.PointAt(s.size_u_m / 2, s.size_v_m / 2) - eye_W).norm();
+  scene.set_mark_radius_m(mark_px * pitch_mm / f_mm * dist);
+  scene.SamplePointsOnSurfaces(n, rng, {surface},
+                               std::min(0.05, 0.1 * std::min(s.size_u_m, s.size_v_m)));
+}
+
+// ---------------------------------------------------------------------------
 
 ScenarioSetup BuildCookeExample(const ScenarioContext& c, Rng& /*rng*/) {
   const CookeExampleTimeline tl = MakeCookeExampleTimeline(c.n_frames / c.fps);
@@ -78,6 +175,79 @@ ScenarioSetup BuildCookeExample(const ScenarioContext& c, Rng& /*rng*/) {
   return out;
 }
 
+constexpr double kDeg = M_PI / 180.0;
+
+nlohmann::json SurfaceCounts(const Scene& scene) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const ScenePoint& p : scene.points()) {
+    const std::string name = p.surface < 0 ? "free" : scene.surfaces()[size_t(p.surface)].name;
+    j[name] = j.value(name, 0) + 1;
+  }
+  return j;
+}
+
+// handheld: a walk into a room with hand shake (position and rotation
+// sinusoids, 1-6 Hz), a fast whip pan to the left and back, a slight roll,
+// and a focus pull 3.5 m -> 1.6 m. Props (boxes) at 1.5-5 m, walls at 3-7 m.
+ScenarioSetup BuildHandheld(const ScenarioContext& c, Rng& rng) {
+  const double T = c.n_frames / c.fps;
+  ScenarioSetup out;
+  const double f_mm = c.lens.Param(kF, 3500.0);
+  const Eigen::Vector3d eye0(0, 0, 1.55);
+  const auto room = AddRoom(out.scene, -4, 4, -3, 7, 3.2, 10);
+  const double pitch = 0.0165;
+  for (int id : room)
+    SamplePoints(out.scene, id, id == room[0] ? 9.0 : 7.0, rng, eye0, f_mm, pitch);
+  const Eigen::Vector3d boxes[4] = {{-1.2, 2.2, 0}, {0.9, 3.0, 0}, {-0.2, 4.6, 0}, {2.2, 1.6, 0}};
+  const double sizes[4][3] = {{0.8, 0.6, 0.9}, {0.6, 0.6, 1.3}, {1.2, 0.5, 0.7}, {0.5, 0.7, 0.6}};
+  for (int b = 0; b < 4; ++b) {
+    const size_t first = out.scene.surfaces().size();
+    out.scene.AddBox("box" + std::to_string(b), 100 + 10 * b, boxes[b], sizes[b][0], sizes[b][1],
+                     sizes[b][2], Uniform(rng, -0.5, 0.5));
+    for (size_t i = first; i < out.scene.surfaces().size(); ++i)
+      SamplePoints(out.scene, int(i), 40.0, rng, eye0, f_mm, pitch);
+  }
+  // Motion. Walk: 0.35 m/s forward, body sway; shake on top.
+  CameraMove m;
+  m.pivot[0] = ScalarProfile(eye0.x()).AddSinusoid(0.03, 0.9, Uniform(rng, 0, 6.3));
+  m.pivot[1] = ScalarProfile(eye0.y()).AddStep(0, std::max(T, 0.5), 0.35 * T);
+  m.pivot[2] = ScalarProfile(eye0.z()).AddSinusoid(0.02, 1.8, Uniform(rng, 0, 6.3));
+  const double shake_hz[3] = {1.3, 2.9, 5.3};
+  const double shake_m[3] = {0.006, 0.003, 0.0015};
+  for (int a = 0; a < 3; ++a)
+    for (int i = 0; i < 3; ++i)
+      m.pivot[size_t(a)].AddSinusoid(shake_m[i] * Uniform(rng, 0.6, 1.4),
+                                     shake_hz[i] * Uniform(rng, 0.9, 1.1), Uniform(rng, 0, 6.3));
+  ScalarProfile* rot[3] = {&m.pan, &m.tilt, &m.roll};
+  const double rot_hz[3] = {1.1, 2.3, 4.7};
+  const double rot_rad[3] = {0.8 * kDeg, 0.4 * kDeg, 0.2 * kDeg};
+  for (int a = 0; a < 3; ++a)
+    for (int i = 0; i < 3; ++i)
+      rot[a]->AddSinusoid(rot_rad[i] * Uniform(rng, 0.6, 1.4), rot_hz[i] * Uniform(rng, 0.9, 1.1),
+                          Uniform(rng, 0, 6.3));
+  // Whip pan: +55 deg in 0.35 s at 30% of the shot, back -40 deg at 65%.
+  const double w0 = 0.30 * T, w1 = 0.65 * T;
+  m.pan.AddConstant(-5 * kDeg).AddStep(w0, w0 + std::min(0.35, 0.25 * T), 55 * kDeg);
+  m.pan.AddStep(w1, w1 + std::min(0.5, 0.25 * T), -40 * kDeg);
+  m.tilt.AddConstant(-7 * kDeg);
+  m.roll.AddConstant(1.5 * kDeg);
+  out.trajectory = MakeCameraTrajectory(m, PupilInBody(c.lens, 3500.0));
+  out.focus_mm =
+      PerFrame(c, [](double t, double T) { return Blend(t, 0.3 * T, 0.8 * T, 3500, 1600); });
+  out.tstop = PerFrame(c, [](double, double) { return 2.8; });
+  out.description =
+      "handheld walk into a room: shake 1-6 Hz, whip pan +55 deg and back -40 deg, "
+      "focus pull 3.5 m -> 1.6 m";
+  nlohmann::json j;
+  j["whip_pans"] = {{{"t0", w0}, {"angle_deg", 55}}, {{"t0", w1}, {"angle_deg", -40}}};
+  j["walk_m_per_s"] = 0.35;
+  j["shake_hz"] = shake_hz;
+  j["focus_pull_mm"] = {3500, 1600};
+  j["points_per_surface"] = SurfaceCounts(out.scene);
+  out.details_json = j.dump();
+  return out;
+}
+
 }  // namespace
 
 const std::vector<ScenarioInfo>& Scenarios() {
@@ -86,6 +256,10 @@ const std::vector<ScenarioInfo>& Scenarios() {
        "seed section 6: FP x up, then -90 deg about FP z, x, y with 2 s rests; static "
        "position; 12.5 s (300 frames at 24 fps)",
        12.5, &BuildCookeExample},
+      {"handheld",
+       "handheld walk into a room: shake, whip pan and back, focus pull 3.5 -> 1.6 m; 2 s "
+       "(48 frames)",
+       2.0, &BuildHandheld},
   };
   return kScenarios;
 }

@@ -14,6 +14,7 @@
 
 #include <array>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,8 +39,11 @@ struct ScenarioSetup {
   std::vector<double> focus_mm;  // per frame (n_frames values; +inf allowed)
   std::vector<double> tstop;     // per frame
   Scene scene;                   // surfaces and feature points (empty: no tracks)
-  std::string description;       // one line, for params.json
-  std::string details_json;      // a JSON object: the scenario's own choices
+  // A lens of the scenario's own (focus_pull: a wide lens); default: the
+  // shot's (SynthOptions::lens).
+  std::optional<SynthLens> lens;
+  std::string description;   // one line, for params.json
+  std::string details_json;  // a JSON object: the scenario's own choices
 };
 
 struct ScenarioInfo {

@@ -11,6 +11,8 @@
 //   axis_u_W, axis_v_W: orthonormal; front normal n = axis_u_W x axis_v_W.
 // (u, v) is the surface's 2D texture parametrisation in metres: the renderer
 // evaluates texture `texture_id` at (u, v) (texture.h, the renderer's own).
+// texture_id 0 (kPlainTexture) is a plain surface with no detail (the blank
+// wall of low_texture): render it flat; other ids are procedural textures.
 // The surface is opaque from both sides (occlusion), but points on it are
 // visible only from its FRONT side (camera on the side n points to).
 //
@@ -27,6 +29,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -34,6 +37,8 @@
 #include "datasets_synth/random.h"
 
 namespace pt::synth {
+
+constexpr int kPlainTexture = 0;  // a surface without detail
 
 struct SceneSurface {
   int id = 0;          // index in Scene::surfaces()

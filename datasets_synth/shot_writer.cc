@@ -1,5 +1,6 @@
 // Writing a built synthetic shot as a shot folder (FORMATS.md). Files only:
 // every value comes from the SynthShot (synth.cc builds it).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -164,7 +165,53 @@ nlohmann::json ParamsJson(const SynthShot& shot) {
   lens["shading"] = shot.lens.shading;
   j["lens"] = lens;
   j["image"] = {{"width", o.width}, {"height", o.height}, {"pixel_pitch_mm", o.pixel_pitch_mm}};
-  j["tracks"] = {{"n_tracks", 0}, {"note", "no tracks or images generated for this scenario"}};
+  const SynthTracks& tr = shot.tracks;
+  if (shot.scene.points().empty()) {
+    j["tracks"] = {{"n_tracks", 0}, {"note", "no scene: no tracks for this scenario"}};
+  } else {
+    const TrackOptions& to = o.tracks;
+    int vis_min = tr.visible_per_frame.empty() ? 0 : tr.visible_per_frame[0], vis_max = 0;
+    double vis_sum = 0;
+    for (int v : tr.visible_per_frame) {
+      vis_min = std::min(vis_min, v);
+      vis_max = std::max(vis_max, v);
+      vis_sum += v;
+    }
+    j["tracks"] = {
+        {"n_tracks", tr.n_tracks},
+        {"n_observations", tr.observations.size()},
+        {"n_outliers", tr.n_outliers},
+        {"sigma_px", to.noise_px},
+        {"outlier_fraction_target", to.outlier_fraction},
+        {"outlier_px", {to.outlier_min_px, to.outlier_max_px}},
+        {"dropout_per_frame", to.dropout_per_frame},
+        {"reacquire_gap_frames", to.reacquire_gap_frames},
+        {"margin_px", to.margin_px},
+        {"ended",
+         {{"left_image", tr.ended_left_image},
+          {"occluded", tr.ended_occluded},
+          {"dropout", tr.ended_dropout}}},
+        {"visible_per_frame",
+         {{"min", vis_min},
+          {"max", vis_max},
+          {"mean",
+           tr.visible_per_frame.empty() ? 0.0 : vis_sum / double(tr.visible_per_frame.size())}}},
+        {"note",
+         "track id = point id; tracks_clean.csv: exact non-central projection, "
+         "outlier = 1 for gross outliers (measured = clean + 5-50 px)"}};
+    nlohmann::json scene;
+    for (const SceneSurface& s : shot.scene.surfaces()) {
+      scene["surfaces"].push_back({{"id", s.id},
+                                   {"name", s.name},
+                                   {"texture_id", s.texture_id},
+                                   {"origin_W", Vec(s.origin_W)},
+                                   {"axis_u_W", Vec(s.axis_u_W)},
+                                   {"axis_v_W", Vec(s.axis_v_W)},
+                                   {"size_m", {s.size_u_m, s.size_v_m}}});
+    }
+    scene["n_scene_points"] = shot.scene.points().size();
+    j["scene"] = scene;
+  }
   return j;
 }
 
@@ -202,7 +249,30 @@ Status WriteSynthShot(const std::string& dir, const SynthShot& shot, const Progr
   if (Status s = WriteText(ShotPath(dir, "frames.csv"), frames); !s) return s;
   if (Status s = WriteText(ShotPath(dir, "truth/body.csv"), body); !s) return s;
   if (Status s = WriteText(ShotPath(dir, "truth/camera.csv"), camera); !s) return s;
-  if (Status s = WriteText(ShotPath(dir, "truth/points.csv"), "point,x,y,z\n"); !s) return s;
+  {
+    std::string points = "point,x,y,z\n";
+    for (const TrackPoint& p : shot.tracks.points) {
+      points += std::to_string(p.id) + "," + Vec3Csv(p.p_W, "%.10f") + "\n";
+    }
+    if (Status s = WriteText(ShotPath(dir, "truth/points.csv"), points); !s) return s;
+  }
+  if (!shot.scene.points().empty()) {
+    std::string tracks = "frame,track,u,v\n";
+    std::string clean = "frame,track,u,v,outlier\n";
+    tracks.reserve(shot.tracks.observations.size() * 32);
+    clean.reserve(shot.tracks.observations.size() * 40);
+    char buf[128];
+    for (const TrackObservation& o : shot.tracks.observations) {
+      std::snprintf(buf, sizeof(buf), "%u,%d,%.4f,%.4f\n", o.frame, o.track, o.measured.x(),
+                    o.measured.y());
+      tracks += buf;
+      std::snprintf(buf, sizeof(buf), "%u,%d,%.9f,%.9f,%d\n", o.frame, o.track, o.clean.x(),
+                    o.clean.y(), o.outlier ? 1 : 0);
+      clean += buf;
+    }
+    if (Status s = WriteText(ShotPath(dir, "tracks.csv"), tracks); !s) return s;
+    if (Status s = WriteText(ShotPath(dir, "truth/tracks_clean.csv"), clean); !s) return s;
+  }
   Report(progress, "write", 0.3);
 
   std::string imu =

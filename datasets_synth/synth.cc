@@ -22,6 +22,7 @@ bool SynthOptions::Check(std::string* why) const {
   if (!(std::abs(td_s) < 1.0)) return fail("td_s must be within +-1 s");
   if (!imu.Check()) return fail("IMU options out of range (ImuSimOptions::Check)");
   if (!k61.Check()) return fail("K61 options out of range (K61SynthOptions::Check)");
+  if (std::string w; !tracks.Check(&w)) return fail(w);
   if (!(lens.S_min_mm > 0 && lens.a_nom_mm > 0)) return fail("lens S_min and a_nom must be > 0");
   for (int d : drop_polls) {
     if (d <= 0) return fail("drop_polls: poll 0 (time zero) cannot be dropped, nor negative ones");
@@ -62,6 +63,7 @@ Result<SynthShot> BuildSynthShot(const SynthOptions& options, const ProgressFn& 
   Rng k61_rng = ChildRng(root);
   Rng scenario_rng = ChildRng(root);
   Rng imu_rng = ChildRng(root);
+  Rng track_rng = ChildRng(root);
 
   shot.manifest.fps = options.fps;
   shot.manifest.width = options.width;
@@ -92,6 +94,10 @@ Result<SynthShot> BuildSynthShot(const SynthOptions& options, const ProgressFn& 
   if (!setup.trajectory || setup.focus_mm.size() != size_t(n) || setup.tstop.size() != size_t(n)) {
     throw std::logic_error("synth: scenario '" + scenario.name + "' built an incomplete setup");
   }
+  if (setup.lens) {
+    shot.lens = setup.lens->RoundedToFloat32();
+    shot.manifest.lens_name = shot.lens.name;
+  }
   shot.scenario_description = setup.description;
   shot.scenario_json = setup.details_json;
   shot.scene = std::move(setup.scene);
@@ -120,6 +126,12 @@ Result<SynthShot> BuildSynthShot(const SynthOptions& options, const ProgressFn& 
     if (k % 256 == 0) Report(progress, "truth", double(k) / n);
   }
   Report(progress, "truth", 1.0);
+  if (!shot.scene.points().empty()) {
+    Report(progress, "tracks", 0.0);
+    shot.tracks = GenerateTracks(shot.scene, shot.frames, options.tracks, track_rng,
+                                 [&](double f) { Report(progress, "tracks", f); });
+    Report(progress, "tracks", 1.0);
+  }
   return shot;
 }
 

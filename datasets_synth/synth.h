@@ -6,7 +6,8 @@
 //
 // Files written (docs/datasets_synth.md describes each): shot.json,
 // lens_k61.bin, lens_distortion.bin, lens_shading.bin, kdi.bin, frames.csv,
-// truth/{body,camera,points,imu_truth}.csv, truth/params.json.
+// truth/{body,camera,points,imu_truth}.csv, truth/params.json, and when the
+// scenario has a scene: tracks.csv, truth/tracks_clean.csv.
 #pragma once
 
 #include <cstdint>
@@ -21,6 +22,7 @@
 #include "datasets_synth/k61_synth.h"
 #include "datasets_synth/lens_synth.h"
 #include "datasets_synth/scenarios.h"
+#include "datasets_synth/tracks.h"
 
 namespace pt::synth {
 
@@ -41,6 +43,7 @@ struct SynthOptions {
   double td_s = 0.0028;
   ImuSimOptions imu;
   K61SynthOptions k61;
+  TrackOptions tracks;  // used when the scenario has scene points
   // 0-based poll indices whose kdi.bin record is not written (a dropped
   // poll: the sequence number still advances; its bursts are lost unless
   // dropped_bursts_carry_over).
@@ -73,7 +76,8 @@ struct SynthShot {
   PollSchedule schedule;
   ImuSimulation imu;
   std::vector<FrameTruth> frames;
-  Scene scene;  // the scenario's surfaces and points (scene.h)
+  Scene scene;         // the scenario's surfaces and points (scene.h)
+  SynthTracks tracks;  // empty when the scene has no points
 };
 
 // stage ("imu", "truth", "write") and fraction done in [0, 1].
