@@ -3,11 +3,14 @@
 // (distortion, lens centre, focus breathing, entrance pupil off-axis shift,
 // vignetting at the frame's T-stop), textured scene surfaces (scene.h,
 // texture.h), sensor noise, optional motion blur and supersampling.
-// pt_synth's own lens maths (DESIGN.md: no lensmodel/, no OpenCV); the PNG
+// pt_synth's own lens maths (DESIGN.md: no lensmodel/, no OpenCV; the
+// vignetting equations below are this module's own version); the PNG
 // files go through imageio/ (pt_imageio, linked privately).
 //
 // Per output pixel (u, v) (pixel frame P: origin at the centre of the
-// top-left pixel, x right, y down), seed sections 13-17 with ERRATA:
+// top-left pixel, x right, y down), seed sections 13-17 with ERRATA, through
+// the generator's own camera (camera_synth.h SynthCamera::PixelRay with the
+// frame's FrameTruth::camera, the float32 lens data at the frame's focus):
 //   X_mm = (u - (W-1)/2) pitch,  Y_mm = (v - (H-1)/2) pitch   (mount centre)
 //   D (measured): x = (X_mm - cx) / (a_nom/2),  y = (Y_mm - cy) / (a_nom/2)
 //   r^2 = x^2 + y^2,  g = 1 + K1 r^2 + K2 r^4 + K3 r^6
@@ -15,8 +18,8 @@
 //   ray in C (x right, y down, z forward, at the entrance pupil):
 //     direction (x' a_nom/2, y' a_nom/2, f) (mm; normalised),
 //     origin (0, 0, S1 r^2 + S2 r^4) mm
-//   f, cx, cy, K1..K3, P1, P2, S1, S2 from the shot's (float32) lens
-//   polynomials at the frame's focus; ray in W through the frame's T_W_C.
+//   ray in W through the frame's T_W_C. The pixel-centre rays are tabulated
+//   once per camera (they change only with focus).
 // Nearest scene hit -> texture reflectance R at the hit's (u, v), prefiltered
 // over the pixel footprint (texture.h), and the scene points' marks.
 //   signal s = white_level R v(x_v, a)         (fraction of full scale)
@@ -48,6 +51,7 @@
 #include <vector>
 
 #include "core/result.h"
+#include "datasets_synth/camera_synth.h"
 #include "datasets_synth/scene.h"
 #include "datasets_synth/synth.h"
 #include "datasets_synth/texture.h"
@@ -82,40 +86,6 @@ struct RenderOptions {
   // True if every value is usable; *why (if given) names the first problem.
   bool Check(std::string* why = nullptr) const;
 };
-
-// The lens of one frame, at its focus (mm, D units).
-struct FrameLens {
-  int width = 0, height = 0;
-  double pitch_mm = 0, a_nom_mm = 0;
-  double f_mm = 0, cx_mm = 0, cy_mm = 0;
-  double K1 = 0, K2 = 0, K3 = 0, P1 = 0, P2 = 0, S1_mm = 0, S2_mm = 0;
-  std::array<double, 12> shading{};  // spherical KKi values (seed 10 order)
-};
-// From the shot's lens (as written, float32) at `focus_mm`, image size and
-// pixel pitch from the shot's manifest.
-FrameLens MakeFrameLens(const SynthShot& shot, double focus_mm);
-
-// Seed 13-16 with ERRATA: the non-central ray of the measured pixel (u, v):
-// unit direction dir_C[3], origin (0, 0, *origin_z_m) in C (metres), and the
-// measured D radius *r_d. One templated function (double, ceres::Jet).
-template <typename T>
-void PixelRayC(const FrameLens& L, const T& u, const T& v, T* dir_C, T* origin_z_m, T* r_d) {
-  using std::sqrt;
-  const T half = T(0.5 * L.a_nom_mm);
-  const T x = ((u - T(0.5 * (L.width - 1))) * T(L.pitch_mm) - T(L.cx_mm)) / half;
-  const T y = ((v - T(0.5 * (L.height - 1))) * T(L.pitch_mm) - T(L.cy_mm)) / half;
-  const T r2 = x * x + y * y;
-  const T g = T(1) + r2 * (T(L.K1) + r2 * (T(L.K2) + r2 * T(L.K3)));
-  const T xu = x * g + T(L.P1) * (r2 + T(2) * x * x) + T(2 * L.P2) * x * y;
-  const T yu = y * g + T(2 * L.P1) * x * y + T(L.P2) * (r2 + T(2) * y * y);
-  const T dx = xu * half, dy = yu * half, dz = T(L.f_mm);
-  const T n = sqrt(dx * dx + dy * dy + dz * dz);
-  dir_C[0] = dx / n;
-  dir_C[1] = dy / n;
-  dir_C[2] = dz / n;
-  *origin_z_m = r2 * (T(L.S1_mm) + r2 * T(L.S2_mm)) * T(1e-3);
-  *r_d = sqrt(r2);
-}
 
 // Seed 9.1 (ERRATA 2: <= in eq. 12): area of the intersection of circles of
 // radii R, r with centres d apart (any length unit; area in its square).
@@ -202,6 +172,8 @@ class PlateRenderer {
   // tests and for tracing one pixel): origin and unit direction in W.
   void PixelRayW(size_t index, double u, double v, Eigen::Vector3d* origin_W,
                  Eigen::Vector3d* dir_W) const;
+  // The texture drawn for texture id `id` (prepared for every scene id).
+  const Texture& texture(int id) const;
 
  private:
   struct Impl;

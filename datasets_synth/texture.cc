@@ -181,6 +181,21 @@ double Texture::EvaluateProcedural(double u, double v, double w) const {
   return std::min(1.0, std::max(0.0, value));
 }
 
+double ApplyMark(const Mark& m, double u, double v, double w, double base) {
+  const double du = u - m.u, dv = v - m.v;
+  const double rad = std::sqrt(du * du + dv * dv);
+  if (rad - m.radius_m >= 0.5 * w) return base;  // outside the prefiltered disc
+  const double fade = w > 0.0 ? Fade(0.5 * m.radius_m / w) : 1.0;
+  if (fade <= 0.0) return base;
+  const double qx = m.cs * du + m.sn * dv, qy = -m.sn * du + m.cs * dv;
+  auto sign = [w](double q) {
+    if (!(w > 0.0)) return q > 0.0 ? 1.0 : (q < 0.0 ? -1.0 : 0.0);
+    return std::min(1.0, std::max(-1.0, 2.0 * q / w));
+  };
+  const double inner = 0.5 * (m.dark + m.light) + 0.5 * (m.light - m.dark) * sign(qx) * sign(qy);
+  return base + fade * Coverage(rad - m.radius_m, w) * (inner - base);
+}
+
 void TextureBank::Set(int id, const TextureSpec& spec) {
   if (id < 0) throw std::invalid_argument("TextureBank::Set: negative texture id");
   specs_[id] = spec;

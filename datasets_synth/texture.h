@@ -106,6 +106,22 @@ class TextureBank {
   std::vector<Texture> textures_;
 };
 
+// The mark drawn at a scene point (scene.h ScenePoint): an X-junction, a
+// disc of radius `radius_m` centred at the point's (u, v), split into four
+// quadrants alternately `dark` and `light` along the rotated axes (cs, sn).
+// The junction (the saddle at the centre) maps to the point's projection
+// exactly under any smooth lens mapping, and is a strong KLT corner.
+// Prefiltered with the same box filter as the textures (the quadrant sign
+// clamp(2 q / w, -1, 1) per axis, the disc edge by coverage); fades out for
+// radius < 2 w, gone at radius <= w.
+struct Mark {
+  double u = 0, v = 0, radius_m = 0.01;
+  double cs = 1, sn = 0;  // orientation, unit vector
+  double dark = 0.08, light = 0.92;
+};
+// The reflectance at (u, v) with a mark over the surface's own `base`.
+double ApplyMark(const Mark& mark, double u, double v, double w, double base);
+
 // splitmix64 finaliser: the hash used by the textures and the sensor noise.
 inline uint64_t Mix64(uint64_t x) {
   x += 0x9e3779b97f4a7c15ULL;

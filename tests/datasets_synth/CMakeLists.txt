@@ -1,1 +1,1 @@
-pt_module_tests(datasets_synth pt_synth pt_imu pt_lensmodel)
+pt_module_tests(datasets_synth pt_synth pt_imu pt_lensmodel pt_imageio)
