@@ -91,10 +91,11 @@ Eigen::Vector2d CookeCamera::Correct(const Eigen::Vector2d& d) const {
   return u;
 }
 
-bool CookeCamera::Distort(const Eigen::Vector2d& d_undistorted,
-                          Eigen::Vector2d* d_distorted) const {
+bool CookeCamera::Distort(const Eigen::Vector2d& d_undistorted, Eigen::Vector2d* d_distorted,
+                          const Eigen::Vector2d* d_start) const {
   InvertOptions io;
   io.max_iterations = options_.max_iterations;
+  io.start = d_start;
   return InvertCorrection(d_undistorted, coeffs_, valid_radius_d_, d_distorted, io);
 }
 
@@ -102,10 +103,11 @@ Eigen::Vector2d CookeCamera::UndistortPixel(const Eigen::Vector2d& uv) const {
   return DToPixel(Correct(PixelToD(uv)));
 }
 
-bool CookeCamera::DistortPixel(const Eigen::Vector2d& uv_undistorted,
-                               Eigen::Vector2d* uv_distorted) const {
-  Eigen::Vector2d d;
-  const bool ok = Distort(PixelToD(uv_undistorted), &d);
+bool CookeCamera::DistortPixel(const Eigen::Vector2d& uv_undistorted, Eigen::Vector2d* uv_distorted,
+                               const Eigen::Vector2d* uv_start) const {
+  Eigen::Vector2d d, d_start;
+  if (uv_start) d_start = PixelToD(*uv_start);
+  const bool ok = Distort(PixelToD(uv_undistorted), &d, uv_start ? &d_start : nullptr);
   *uv_distorted = DToPixel(d);
   return ok;
 }

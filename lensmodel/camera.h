@@ -93,13 +93,18 @@ class CookeCamera {
   // D distorted -> D undistorted (the seed's correction).
   Eigen::Vector2d Correct(const Eigen::Vector2d& d_distorted) const;
   // D undistorted -> D distorted (Newton inverse); false outside the valid region.
-  bool Distort(const Eigen::Vector2d& d_undistorted, Eigen::Vector2d* d_distorted) const;
+  // d_start: where Newton starts (a distorted D point, e.g. a neighbour's
+  // solution); nullptr: the undistorted point.
+  bool Distort(const Eigen::Vector2d& d_undistorted, Eigen::Vector2d* d_distorted,
+               const Eigen::Vector2d* d_start = nullptr) const;
 
   // Pixel-level versions, for ST maps: the undistorted image is the pinhole
   // image with the same pixel grid, lens centre and principal distance, i.e.
   // the undistorted D point mapped through DToPixel.
   Eigen::Vector2d UndistortPixel(const Eigen::Vector2d& uv_distorted) const;
-  bool DistortPixel(const Eigen::Vector2d& uv_undistorted, Eigen::Vector2d* uv_distorted) const;
+  // uv_start: a guess of the distorted pixel (e.g. the previous pixel's result).
+  bool DistortPixel(const Eigen::Vector2d& uv_undistorted, Eigen::Vector2d* uv_distorted,
+                    const Eigen::Vector2d* uv_start = nullptr) const;
 
   // Pupil shift z0 (mm, along C z) for a measured D point.
   double PupilShiftAtDMm(const Eigen::Vector2d& d_distorted) const;

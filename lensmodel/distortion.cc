@@ -39,8 +39,7 @@ double ValidRadius(const DistortionCoeffs& k, double cap) {
 bool InvertCorrection(const Eigen::Vector2d& undistorted, const DistortionCoeffs& k,
                       double valid_radius, Eigen::Vector2d* distorted,
                       const InvertOptions& options) {
-  Eigen::Vector2d d = undistorted;
-  bool small_step = false;
+  Eigen::Vector2d d = options.start ? *options.start : undistorted;
   for (int it = 0; it < options.max_iterations; ++it) {
     Eigen::Vector2d c;
     const Eigen::Matrix2d J = CorrectDistortionJacobian(d, k, &c);
@@ -52,12 +51,13 @@ bool InvertCorrection(const Eigen::Vector2d& undistorted, const DistortionCoeffs
                                (-J(1, 0) * res.x() + J(0, 0) * res.y()) / det);
     d -= step;
     if (!(d.squaredNorm() <= 4.0 * valid_radius * valid_radius)) break;
-    if (small_step) {
+    // Quadratic convergence: after a step below the tolerance the remaining
+    // error is O(step^2), i.e. rounding only.
+    if (step.norm() < options.step_tolerance) {
       *distorted = d;
       return d.squaredNorm() <= valid_radius * valid_radius * (1.0 + 1e-12) &&
              CorrectDistortionJacobian(d, k).determinant() > 0.0;
     }
-    small_step = step.norm() < options.step_tolerance;
   }
   *distorted = d;
   return false;

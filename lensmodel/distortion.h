@@ -88,13 +88,17 @@ double ValidRadius(const DistortionCoeffs& k, double cap = kDefaultMaxRadiusD);
 
 struct InvertOptions {
   int max_iterations = 20;
-  // Newton stops one iteration after |step| (D units) falls below this:
-  // convergence is quadratic, so that last step leaves only rounding error.
+  // Newton stops once |step| (D units) falls below this: convergence is
+  // quadratic, so the error left after that step is rounding only.
   double step_tolerance = 1e-12;
+  // Where Newton starts (a distorted D point), e.g. the solution at a
+  // neighbouring pixel; nullptr: the undistorted point itself.
+  const Eigen::Vector2d* start = nullptr;
 };
 
 // Inverse of the correction: finds the distorted d with
-// CorrectDistortion(d) = undistorted, by Newton from d0 = undistorted.
+// CorrectDistortion(d) = undistorted, by Newton from d0 = undistorted
+// (or options.start).
 // Returns false (leaving *distorted at the last iterate) when it does not
 // converge within max_iterations, when an iterate goes beyond 2 x
 // valid_radius (divergence), when the solution lies outside

@@ -45,12 +45,24 @@ StMap ComputeStMap(const CookeCamera& camera, StMapKind kind, int threads) {
     for (int j = row_begin; j < row_end; ++j) {
       BandStats& st = rows[size_t(j)];
       float* out = map.rgba.get() + size_t(j) * size_t(W) * 4;
+      // Newton for the undistort map starts from the linear extrapolation of
+      // the two previous pixels' solutions (error O(pixel^2 x curvature)), so
+      // it converges in two or three iterations instead of five or six from
+      // the undistorted point; the fixed point is the same (the correction is
+      // one-to-one on the valid region).
+      Eigen::Vector2d prev_src = Eigen::Vector2d::Zero(), prev2_src = prev_src, start = prev_src;
+      int have_prev = 0;  // consecutive valid solutions just before pixel i
       for (int i = 0; i < W; ++i, out += 4) {
         const Eigen::Vector2d q{double(i), double(j)};
         Eigen::Vector2d src;
         bool ok;
         if (kind == StMapKind::kUndistort) {
-          ok = camera.DistortPixel(q, &src);
+          if (have_prev >= 2) start = 2.0 * prev_src - prev2_src;
+          if (have_prev == 1) start = prev_src;
+          ok = camera.DistortPixel(q, &src, have_prev ? &start : nullptr);
+          have_prev = ok ? std::min(have_prev + 1, 2) : 0;
+          prev2_src = prev_src;
+          prev_src = src;
         } else {
           ok = camera.PixelToD(q).squaredNorm() <= valid_r2;
           src = camera.UndistortPixel(q);
