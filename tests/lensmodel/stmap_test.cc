@@ -239,3 +239,34 @@ TEST(StMap, InvalidPixelsAreMarked) {
 
 }  // namespace
 }  // namespace pt
+
+// The undistort map warm-starts each pixel's Newton inverse from its
+// neighbours; it must land on the same solution as a cold start from the
+// undistorted point (the correction is one-to-one on the valid region), to the
+// float32 storage of s, t.
+namespace pt {
+namespace {
+TEST(StMap, WarmStartedUndistortMapEqualsColdStartedInverse) {
+  auto shot = ShotLens::Load(std::string(PT_SHARED_DIR) + "/reference/sample_shots/handheld_48");
+  ASSERT_TRUE(shot.ok()) << shot.error();
+  auto cam = shot->CameraAtFrame(shot->frames().front().frame);
+  ASSERT_TRUE(cam.ok()) << cam.error();
+  const int W = cam->width(), H = cam->height();
+  const StMap und = ComputeStMap(*cam, StMapKind::kUndistort, 2);
+  int checked = 0;
+  for (int j = 0; j < H; j += 7) {
+    for (int i = 0; i < W; i += 3) {
+      Eigen::Vector2d src;
+      const bool ok = cam->DistortPixel(Eigen::Vector2d(i, j), &src);  // cold start
+      const float* px = und.rgba.get() + 4 * (size_t(j) * W + i);
+      ASSERT_EQ(ok, px[3] == 1.0f) << i << "," << j;
+      if (!ok) continue;
+      EXPECT_EQ(px[0], float(PixelToStS(src.x(), W))) << i << "," << j;
+      EXPECT_EQ(px[1], float(PixelToStT(src.y(), H))) << i << "," << j;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 90000);
+}
+}  // namespace
+}  // namespace pt
