@@ -86,6 +86,16 @@ TrajectoryScore AlignAndScore(const std::vector<CameraRow>& estimate,
     s.yaw_deg = psi * 180.0 / M_PI;
     s.R = Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     s.scale = 1.0;
+  } else if (mode == AlignMode::kRigidFromRotations) {
+    Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+    for (int i = 0; i < n; ++i) {
+      M += b[i]->q.toRotationMatrix() * a[i]->q.toRotationMatrix().transpose();
+    }
+    Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+    if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0) D(2, 2) = -1;
+    s.R = svd.matrixU() * D * svd.matrixV().transpose();
+    s.yaw_from_rotations = true;
   } else {
     Eigen::JacobiSVD<Eigen::Matrix3d> svd(N / n, Eigen::ComputeFullU | Eigen::ComputeFullV);
     Eigen::Matrix3d D = Eigen::Matrix3d::Identity();

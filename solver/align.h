@@ -35,7 +35,11 @@ struct CameraRow {
 // Reads frame,time_s,tx,ty,tz,qw,qx,qy,qz (FORMATS.md); errors name file/line/column.
 Result<std::vector<CameraRow>> ReadCameraCsv(const std::string& path);
 
-enum class AlignMode { kYawTranslation, kSimilarity };
+// kRigidFromRotations: b ~= R a + t with R the chordal mean of R_true_i
+// R_est_i^T (polar projection of N = sum R_true_i R_est_i^T), t from the
+// centroids: removes a constant rotation error (including a gravity tilt),
+// so its rotation RMSE measures the rotational shape of the trajectory.
+enum class AlignMode { kYawTranslation, kSimilarity, kRigidFromRotations };
 
 struct TrajectoryScore {
   int matched = 0;

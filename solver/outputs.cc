@@ -106,6 +106,8 @@ Status WriteReportJson(const std::string& path, const SolverInput& in, const Sol
     j["time_offset"] = {{"td_s", Num(res.state.td_s)},
                         {"sigma_s", Num(res.td_sigma_s)},
                         {"note", "exposure = poll time + td, lens clock"}};
+    j["gravity_tilt"] = {{"sigma_deg", Num(res.tilt_sigma_rad * 180.0 / M_PI)},
+                         {"note", "1-sigma of the gravity direction (first frame tilt)"}};
     j["scale"] = {{"relative_sigma", Num(res.scale_sigma_rel)},
                   {"note",
                    "1-sigma of the first-to-last body distance over that distance "

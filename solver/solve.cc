@@ -1,8 +1,10 @@
 #include "solver/solve.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <sstream>
 
@@ -51,6 +53,107 @@ double MedianOf(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// Marginal covariance of the `others` blocks (tangent space), landmarks
+// eliminated: with J the Jacobian at the solution (robust loss applied, Ceres'
+// tangent-space Jacobian), H = J^T J = [[A, B], [B^T, C]] (C block-diagonal
+// 3x3 per landmark), the marginal information of the others is the Schur
+// complement S = A - sum_j B_j C_j^-1 B_j^T and their covariance S^-1
+// (pseudo-inverse on eigenvalues > 1e-12 max; the dropped ones are counted).
+struct MarginalCovarianceResult {
+  bool ok = false;
+  Eigen::MatrixXd cov;
+  std::map<const double*, int> offset;
+  int rank_deficiency = 0;
+  std::string message;
+};
+
+MarginalCovarianceResult MarginalCovariance(ceres::Problem* problem,
+                                            const std::vector<double*>& others,
+                                            const std::vector<double*>& points) {
+  MarginalCovarianceResult r;
+  ceres::Problem::EvaluateOptions eo;
+  eo.parameter_blocks = others;
+  eo.parameter_blocks.insert(eo.parameter_blocks.end(), points.begin(), points.end());
+  eo.apply_loss_function = true;
+  eo.num_threads = 2;
+  ceres::CRSMatrix crs;
+  double cost = 0;
+  if (!problem->Evaluate(eo, &cost, nullptr, nullptr, &crs)) {
+    r.message = "Jacobian evaluation failed";
+    return r;
+  }
+  int nc = 0;
+  for (double* b : others) {
+    r.offset[b] = nc;
+    nc += problem->ParameterBlockTangentSize(b);
+  }
+  const int n = crs.num_cols;
+  const int np = int(points.size());
+  // Accumulate A (dense nc x nc), per landmark C_j (3x3) and B_j (sparse rows).
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(nc, nc);
+  std::vector<Eigen::Matrix3d> C(np, Eigen::Matrix3d::Zero());
+  std::vector<std::map<int, Eigen::RowVector3d>> B(np);  // row of B_j^T ... keyed by column
+  for (int row = 0; row < crs.num_rows; ++row) {
+    std::vector<std::pair<int, double>> cam;
+    int pj = -1;
+    Eigen::RowVector3d jp = Eigen::RowVector3d::Zero();
+    for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k) {
+      const int c = crs.cols[k];
+      if (c < nc) {
+        cam.push_back({c, crs.values[k]});
+      } else {
+        pj = (c - nc) / 3;
+        jp[(c - nc) % 3] = crs.values[k];
+      }
+    }
+    for (const auto& [ci, vi] : cam) {
+      for (const auto& [cj, vj] : cam) A(ci, cj) += vi * vj;
+    }
+    if (pj >= 0) {
+      C[pj] += jp.transpose() * jp;
+      for (const auto& [ci, vi] : cam) {
+        auto it = B[pj].find(ci);
+        if (it == B[pj].end()) {
+          B[pj][ci] = vi * jp;
+        } else {
+          it->second += vi * jp;
+        }
+      }
+    }
+  }
+  (void)n;
+  for (int j = 0; j < np; ++j) {
+    if (B[j].empty()) continue;
+    Eigen::LDLT<Eigen::Matrix3d> ldlt(C[j]);
+    if (ldlt.info() != Eigen::Success || C[j].determinant() <= 0) continue;
+    const Eigen::Matrix3d Ci = C[j].inverse();
+    std::vector<std::pair<int, Eigen::RowVector3d>> rows(B[j].begin(), B[j].end());
+    for (const auto& [a, ba] : rows) {
+      const Eigen::RowVector3d baC = ba * Ci;
+      for (const auto& [b, bb] : rows) A(a, b) -= baC.dot(bb);
+    }
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (A + A.transpose()));
+  if (es.info() != Eigen::Success) {
+    r.message = "eigen decomposition failed";
+    return r;
+  }
+  const Eigen::VectorXd ev = es.eigenvalues();
+  const double tol = 1e-12 * std::max(1e-300, ev.cwiseAbs().maxCoeff());
+  Eigen::VectorXd inv = Eigen::VectorXd::Zero(nc);
+  for (int i = 0; i < nc; ++i) {
+    if (ev[i] > tol) {
+      inv[i] = 1.0 / ev[i];
+    } else {
+      ++r.rank_deficiency;
+    }
+  }
+  r.cov = es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
+  r.ok = r.cov.allFinite();
+  if (!r.ok) r.message = "non-finite covariance";
+  return r;
+}
+
 struct BaOutcome {
   int iterations = 0;
   double cost = 0;
@@ -59,6 +162,7 @@ struct BaOutcome {
   double td_sigma = 0;
   std::array<double, 6> bias_sigma{};
   double scale_sigma_rel = 0;
+  double tilt_sigma_rad = 0;
   bool covariance_ok = false;
 };
 
@@ -231,35 +335,41 @@ BaOutcome BundleAdjust(const SolverInput& in, const SolveOptions& opt, double si
     for (int k = first; k <= last && fb < 0; ++k) {
       if (problem.HasParameterBlock(s->bias[k].data())) fb = k;
     }
-    std::vector<std::pair<const double*, const double*>> pairs = {
-        {td, td}, {s->bias[fb].data(), s->bias[fb].data()}};
     const bool has_last = last != first && problem.HasParameterBlock(s->T_W_B[last].data());
-    if (has_last) pairs.push_back({s->T_W_B[last].data(), s->T_W_B[last].data()});
-    // SuiteSparseQR first; its rank test can flag a nearly flat direction, so
-    // Eigen's sparse QR is the fallback.
-    ceres::Covariance::Options copt;
-    copt.num_threads = std::max(1, opt.num_threads);
-    copt.algorithm_type = ceres::SPARSE_QR;
-    copt.apply_loss_function = true;
-    auto cov = std::make_unique<ceres::Covariance>(copt);
-    bool computed = cov->Compute(pairs, &problem);
-    if (!computed && ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE)) {
-      copt.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
-      cov = std::make_unique<ceres::Covariance>(copt);
-      computed = cov->Compute(pairs, &problem);
-      if (computed) warnings->push_back("covariance: computed with Eigen's sparse QR");
+    // Marginal covariance of the non-landmark blocks (landmarks eliminated
+    // by their Schur complement; see MarginalCovariance).
+    std::vector<double*> others;
+    std::vector<double*> point_blocks;
+    {
+      std::vector<double*> all;
+      problem.GetParameterBlocks(&all);
+      for (double* b : all) {
+        const bool is_point = problem.ParameterBlockSize(b) == 3 && b >= s->points.front().data() &&
+                              b <= s->points.back().data();
+        if (problem.IsParameterBlockConstant(b)) continue;
+        (is_point ? point_blocks : others).push_back(b);
+      }
     }
+    MarginalCovarianceResult mc = MarginalCovariance(&problem, others, point_blocks);
+    const bool computed = mc.ok;
+    if (mc.rank_deficiency > 0) {
+      warnings->push_back("covariance: " + std::to_string(mc.rank_deficiency) +
+                          " unobservable direction(s) (pseudo-inverse used)");
+    }
+    auto block = [&](const double* b, int n) {
+      const int o = mc.offset.at(b);
+      return Eigen::MatrixXd(mc.cov.block(o, o, n, n));
+    };
     if (computed) {
-      double c_td = 0;
-      cov->GetCovarianceBlock(td, td, &c_td);
-      out.td_sigma = std::sqrt(std::max(0.0, c_td));
-      Eigen::Matrix<double, 6, 6, Eigen::RowMajor> cb;
-      cov->GetCovarianceBlock(s->bias[fb].data(), s->bias[fb].data(), cb.data());
+      out.td_sigma = std::sqrt(std::max(0.0, block(td, 1)(0, 0)));
+      const Eigen::MatrixXd cb = block(s->bias[fb].data(), 6);
+      if (mc.offset.count(s->T_W_B[first].data()) &&
+          problem.ParameterBlockTangentSize(s->T_W_B[first].data()) == 2) {
+        out.tilt_sigma_rad = std::sqrt(std::max(0.0, block(s->T_W_B[first].data(), 2).trace()));
+      }
       for (int i = 0; i < 6; ++i) out.bias_sigma[i] = std::sqrt(std::max(0.0, cb(i, i)));
       if (has_last) {
-        Eigen::Matrix<double, 6, 6, Eigen::RowMajor> cp;
-        cov->GetCovarianceBlockInTangentSpace(s->T_W_B[last].data(), s->T_W_B[last].data(),
-                                             cp.data());
+        const Eigen::MatrixXd cp = block(s->T_W_B[last].data(), 6);
         const SE3d Tl = SE3d::FromData(s->T_W_B[last].data());
         const SE3d Tf = SE3d::FromData(s->T_W_B[first].data());
         const Eigen::Matrix3d Rl = Tl.so3().matrix();
@@ -272,7 +382,7 @@ BaOutcome BundleAdjust(const SolverInput& in, const SolveOptions& opt, double si
       }
       out.covariance_ok = true;
     } else {
-      warnings->push_back("covariance: ceres::Covariance failed (rank-deficient problem?)");
+      warnings->push_back("covariance: not computed (" + mc.message + ")");
     }
   }
   return out;
@@ -388,6 +498,7 @@ Result<SolveResult> SolveLoaded(const SolverInput& in, const SolveOptions& opt) 
   res.td_sigma_s = last.td_sigma;
   res.bias_sigma = last.bias_sigma;
   res.scale_sigma_rel = last.scale_sigma_rel;
+  res.tilt_sigma_rad = last.tilt_sigma_rad;
   res.covariance_ok = last.covariance_ok;
   res.noise_px = sigma;
 

@@ -88,10 +88,13 @@ struct SolveResult {
   int observations = 0, inliers = 0, rejected = 0;
   double noise_px = 0;  // sigma used in the final solve (given or estimated)
   int landmarks = 0;    // solved landmarks
-  // 1-sigma from ceres::Covariance (0 when not computed).
+  // 1-sigma from the marginal covariance at the solution (0 when not computed).
   double td_sigma_s = 0;
   std::array<double, 6> bias_sigma{};  // first frame [b_a; b_g]
   double scale_sigma_rel = 0;          // relative 1-sigma of the travelled distance
+  // 1-sigma of the gravity direction (tilt of the first frame, the two free
+  // directions of the gauge), rad: sqrt(trace) of their 2x2 covariance.
+  double tilt_sigma_rad = 0;
   bool covariance_ok = false;
   int ceres_iterations = 0;
   double final_cost = 0;
