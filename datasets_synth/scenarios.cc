@@ -248,6 +248,240 @@ ScenarioSetup BuildHandheld(const ScenarioContext& c, Rng& rng) {
   return out;
 }
 
+// Boxes (props) with points on every face.
+void AddProps(Scene& scene, Rng& rng, int n, double x0, double x1, double y0, double y1,
+              double smin, double smax, double density, const Eigen::Vector3d& eye, double f_mm,
+              int texture0) {
+  for (int b = 0; b < n; ++b) {
+    const Eigen::Vector3d base(Uniform(rng, x0, x1), Uniform(rng, y0, y1), 0);
+    const size_t first = scene.surfaces().size();
+    scene.AddBox("box" + std::to_string(b), texture0 + 10 * b, base, Uniform(rng, smin, smax),
+                 Uniform(rng, smin, smax), Uniform(rng, smin, 1.6 * smax), Uniform(rng, -0.8, 0.8));
+    for (size_t i = first; i < scene.surfaces().size(); ++i)
+      SamplePoints(scene, int(i), density, rng, eye, f_mm, 0.0165);
+  }
+}
+
+// dolly: a lateral dolly of 3 m at 1.4 m height past props at 2-7 m in
+// front of a wall at 10 m, with a slow compensating pan (parallax).
+ScenarioSetup BuildDolly(const ScenarioContext& c, Rng& rng) {
+  const double T = c.n_frames / c.fps;
+  ScenarioSetup out;
+  const double focus = 4000.0, f_mm = c.lens.Param(kF, focus);
+  const Eigen::Vector3d eye0(0, 0, 1.4);
+  const auto room = AddRoom(out.scene, -7, 7, -2, 10, 3.5, 10);
+  for (int id : room)
+    SamplePoints(out.scene, id, id == room[0] ? 5.0 : 4.0, rng, eye0, f_mm, 0.0165);
+  AddProps(out.scene, rng, 7, -3.5, 3.5, 2.0, 7.0, 0.4, 1.0, 25.0, eye0, f_mm, 100);
+  CameraMove m;
+  m.pivot[0] = ScalarProfile(-1.5).AddStep(0, T, 3.0);
+  m.pivot[1] = ScalarProfile(eye0.y()).AddSinusoid(0.05, 0.5 / T, 0.0);
+  m.pivot[2] = ScalarProfile(eye0.z()).AddSinusoid(0.002, 3.1, Uniform(rng, 0, 6.3));
+  m.pan = ScalarProfile(-12 * kDeg).AddStep(0, T, 24 * kDeg);
+  m.tilt = ScalarProfile(-9 * kDeg).AddSinusoid(0.3 * kDeg, 2.3, Uniform(rng, 0, 6.3));
+  m.roll = ScalarProfile(0.0).AddSinusoid(0.15 * kDeg, 1.7, Uniform(rng, 0, 6.3));
+  out.trajectory = MakeCameraTrajectory(m, PupilInBody(c.lens, focus));
+  out.focus_mm = PerFrame(c, [&](double, double) { return focus; });
+  out.tstop = PerFrame(c, [](double, double) { return 4.0; });
+  out.description =
+      "lateral dolly 3 m at 1.4 m height, compensating pan -12 -> +12 deg; props 2-7 m";
+  nlohmann::json j;
+  j["dolly_m"] = 3.0;
+  j["pan_deg"] = {-12, 12};
+  j["focus_mm"] = focus;
+  j["points_per_surface"] = SurfaceCounts(out.scene);
+  out.details_json = j.dump();
+  return out;
+}
+
+// focus_pull: the 18 mm wide lens close to small objects (0.3-3 m) on a
+// floor, a focus pull 2.5 m -> 0.35 m -> 1.2 m (breathing and the pupil
+// moving with focus), a slow push-in with a small arc; T-stop opens 4 -> 2.
+ScenarioSetup BuildFocusPull(const ScenarioContext& c, Rng& rng) {
+  const double T = c.n_frames / c.fps;
+  ScenarioSetup out;
+  out.lens = WideSynthLens18mm();
+  const SynthLens lens = out.lens->RoundedToFloat32();
+  const double f_mm = lens.Param(kF, 1000.0);
+  const Eigen::Vector3d eye0(0, 0, 0.45);
+  const auto room = AddRoom(out.scene, -2.5, 2.5, -1, 3.2, 2.0, 10);
+  for (int id : room)
+    SamplePoints(out.scene, id, id == room[0] ? 60.0 : 25.0, rng, eye0, f_mm, 0.0165);
+  // Small objects from 0.3 m to 3 m: near ones small and dense in points.
+  const double ys[7] = {0.32, 0.45, 0.6, 0.9, 1.4, 2.0, 2.7};
+  for (int b = 0; b < 7; ++b) {
+    const double y = ys[b], sz = 0.05 + 0.08 * y;
+    const Eigen::Vector3d base(Uniform(rng, -0.35, 0.35) * y, y, 0.0);
+    const size_t first = out.scene.surfaces().size();
+    out.scene.AddBox("obj" + std::to_string(b), 100 + 10 * b, base, sz, sz, 1.5 * sz,
+                     Uniform(rng, -0.7, 0.7));
+    for (size_t i = first; i < out.scene.surfaces().size(); ++i)
+      SamplePoints(out.scene, int(i), 600.0 / (y * y), rng, eye0, f_mm, 0.0165);
+  }
+  CameraMove m;
+  m.pivot[0] = ScalarProfile(-0.12).AddStep(0, T, 0.24);
+  m.pivot[1] = ScalarProfile(-0.15).AddStep(0, T, 0.12);
+  m.pivot[2] = ScalarProfile(eye0.z()).AddSinusoid(0.01, 0.5 / T, 0.0);
+  m.pan = ScalarProfile(8 * kDeg).AddStep(0, T, -14 * kDeg);
+  m.tilt = ScalarProfile(-16 * kDeg).AddSinusoid(1.0 * kDeg, 1.0 / T, 0.3);
+  m.roll = ScalarProfile(-0.5 * kDeg);
+  out.trajectory = MakeCameraTrajectory(m, PupilInBody(lens, 1000.0));
+  out.focus_mm = PerFrame(c, [](double t, double T) {
+    return t < 0.55 * T ? Blend(t, 0.1 * T, 0.5 * T, 2500, 350)
+                        : Blend(t, 0.6 * T, 0.9 * T, 350, 1200);
+  });
+  out.tstop = PerFrame(c, [](double t, double T) { return Blend(t, 0.2 * T, 0.7 * T, 4.0, 2.0); });
+  out.description =
+      "18 mm wide lens near small objects 0.3-3 m: focus pull 2.5 m -> 0.35 m -> 1.2 m, "
+      "T4 -> T2, slow push-in";
+  nlohmann::json j;
+  j["lens"] = lens.name;
+  j["focus_pull_mm"] = {2500, 350, 1200};
+  j["tstop"] = {4.0, 2.0};
+  j["object_depths_m"] = ys;
+  j["points_per_surface"] = SurfaceCounts(out.scene);
+  out.details_json = j.dump();
+  return out;
+}
+
+// nodal_pan: a tripod head rotating about the entrance pupil (SetPivot at
+// the pupil of the shot's focus): pan -35 -> +40 deg, tilt 0 -> +6 deg, no
+// translation of the pupil: almost no parallax (only the off-axis pupil
+// shift). Far scene: walls at 9-16 m and free points 60-200 m away.
+ScenarioSetup BuildNodalPan(const ScenarioContext& c, Rng& rng) {
+  const double T = c.n_frames / c.fps;
+  ScenarioSetup out;
+  const double focus = 10000.0, f_mm = c.lens.Param(kF, focus);
+  const Eigen::Vector3d eye0(0, 0, 1.6);
+  const auto room = AddRoom(out.scene, -16, 16, -6, 14, 6.0, 10);
+  for (int id : room)
+    SamplePoints(out.scene, id, id == room[0] ? 0.8 : 1.2, rng, eye0, f_mm, 0.0165);
+  AddProps(out.scene, rng, 6, -10, 10, 6, 12, 1.0, 2.5, 4.0, eye0, f_mm, 100);
+  out.scene.set_mark_radius_m(1.0);
+  for (int i = 0; i < 150; ++i) {
+    const double az = Uniform(rng, -60, 60) * kDeg, el = Uniform(rng, 3, 20) * kDeg;
+    const double r = Uniform(rng, 60, 200);
+    out.scene.AddFreePoint(eye0 + r * Eigen::Vector3d(-std::sin(az) * std::cos(el),
+                                                      std::cos(az) * std::cos(el), std::sin(el)));
+  }
+  CameraMove m;
+  for (int a = 0; a < 3; ++a) m.pivot[size_t(a)] = ScalarProfile(eye0[a]);
+  m.pan = ScalarProfile(35 * kDeg).AddStep(0.05 * T, 0.95 * T, -75 * kDeg);
+  m.tilt = ScalarProfile(0.0).AddStep(0.2 * T, 0.8 * T, 6 * kDeg);
+  m.roll = ScalarProfile(0.0);
+  out.trajectory = MakeCameraTrajectory(m, PupilInBody(c.lens, focus));
+  out.focus_mm = PerFrame(c, [&](double, double) { return focus; });
+  out.tstop = PerFrame(c, [](double, double) { return 5.6; });
+  out.description =
+      "nodal pan about the entrance pupil: pan +35 -> -40 deg, tilt 0 -> 6 deg; walls "
+      "9-16 m, free points 60-200 m";
+  nlohmann::json j;
+  j["pivot"] = "entrance pupil at the shot's focus (ParametricTrajectory::SetPivot)";
+  j["pan_deg"] = {35, -40};
+  j["tilt_deg"] = {0, 6};
+  j["focus_mm"] = focus;
+  j["points_per_surface"] = SurfaceCounts(out.scene);
+  out.details_json = j.dump();
+  return out;
+}
+
+// low_texture: in a textured room the camera turns right towards a plain
+// wall 2 m away (texture 0, only 10 points on it) for the middle third of the
+// shot: the visible tracks fall to a handful, then recover.
+ScenarioSetup BuildLowTexture(const ScenarioContext& c, Rng& rng) {
+  const double T = c.n_frames / c.fps;
+  ScenarioSetup out;
+  const double focus = 2500.0, f_mm = c.lens.Param(kF, focus);
+  const Eigen::Vector3d eye0(2.0, 0, 1.5);
+  const auto room = AddRoom(out.scene, -4, 4, -3, 7, 3.0, 10, /*plain_right=*/true);
+  for (int k = 0; k < 4; ++k)
+    SamplePoints(out.scene, room[size_t(k)], 7.0, rng, eye0, f_mm, 0.0165);
+  AddProps(out.scene, rng, 4, -2.5, 1.5, 1.5, 5.5, 0.4, 0.9, 30.0, eye0, f_mm, 100);
+  // A handful of marks on the plain wall: 5 around where the camera holds,
+  // 5 spread along the part the turn sweeps over (so no frame is empty).
+  out.scene.set_mark_radius_m(4 * 0.0165 / f_mm * 2.0);
+  for (int i = 0; i < 10; ++i) {
+    // wall_right: u runs from y = 7 towards y = -3, v up.
+    const double y = i < 5 ? Uniform(rng, -0.5, 0.7) : Uniform(rng, 0.8, 5.5);
+    out.scene.AddPointOnSurface(room[4], 7.0 - y, Uniform(rng, 1.1, 1.8));
+  }
+  CameraMove m;
+  m.pivot[0] = ScalarProfile(eye0.x());
+  m.pivot[1] = ScalarProfile(eye0.y()).AddStep(0, T, 0.4);
+  m.pivot[2] = ScalarProfile(eye0.z()).AddSinusoid(0.003, 2.1, Uniform(rng, 0, 6.3));
+  // Turn right (negative pan) by 90 deg, hold, turn back.
+  m.pan = ScalarProfile(10 * kDeg)
+              .AddStep(0.15 * T, 0.33 * T, -100 * kDeg)
+              .AddStep(0.67 * T, 0.85 * T, 100 * kDeg);
+  m.tilt = ScalarProfile(-4 * kDeg).AddSinusoid(0.2 * kDeg, 1.3, Uniform(rng, 0, 6.3));
+  m.roll = ScalarProfile(0.0).AddSinusoid(0.1 * kDeg, 1.9, Uniform(rng, 0, 6.3));
+  out.trajectory = MakeCameraTrajectory(m, PupilInBody(c.lens, focus));
+  out.focus_mm =
+      PerFrame(c, [&](double t, double T) { return Blend(t, 0.15 * T, 0.33 * T, focus, 2000.0); });
+  out.tstop = PerFrame(c, [](double, double) { return 2.8; });
+  out.description =
+      "pan right onto a plain wall 2 m away (10 points) for the middle third, and back";
+  nlohmann::json j;
+  j["plain_wall"] = "wall_right (x = 4 m), texture 0, 10 points";
+  j["hold_on_plain_wall_s"] = {0.33 * T, 0.67 * T};
+  j["points_per_surface"] = SurfaceCounts(out.scene);
+  out.details_json = j.dump();
+  return out;
+}
+
+// crane_long: an outdoor crane move over 2000 frames (83 s at 24 fps):
+// the camera rises from 1.2 m to 7 m on an arc of 90 deg of radius 15 m
+// around a set of buildings, panning to keep them in view and tilting down;
+// about 200 tracks per frame. The performance case.
+ScenarioSetup BuildCraneLong(const ScenarioContext& c, Rng& rng) {
+  const double T = c.n_frames / c.fps;
+  ScenarioSetup out;
+  const double focus = 15000.0, f_mm = c.lens.Param(kF, focus);
+  const double R = 15.0;  // arc radius, m
+  const Eigen::Vector3d centre(0, R, 0), eye0(0, 0, 4.0);
+  const int ground =
+      out.scene.AddRectangle("ground", 10, Eigen::Vector3d(-45, -30, 0), Eigen::Vector3d::UnitX(),
+                             Eigen::Vector3d::UnitY(), 90, 90);
+  SamplePoints(out.scene, ground, 0.55, rng, eye0, f_mm, 0.0165);
+  // Buildings inside the arc (r < 8 m from its centre) and beyond it
+  // (r > 22 m): the crane's ring stays clear.
+  for (int b = 0; b < 14; ++b) {
+    const double a = Uniform(rng, 0, 2 * M_PI);
+    const double r = b < 6 ? Uniform(rng, 0, 6.5) : Uniform(rng, 23, 34);
+    const Eigen::Vector3d base = centre + Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0);
+    const double s0 = Uniform(rng, 2, b < 6 ? 3.5 : 7), s1 = Uniform(rng, 2, b < 6 ? 3.5 : 7);
+    const double h = Uniform(rng, 3, 14);
+    const size_t first = out.scene.surfaces().size();
+    out.scene.AddBox("building" + std::to_string(b), 100 + 10 * b, base, s0, s1, h,
+                     Uniform(rng, -0.8, 0.8));
+    for (size_t i = first; i < out.scene.surfaces().size(); ++i)
+      SamplePoints(out.scene, int(i), 0.6, rng, eye0, f_mm, 0.0165);
+  }
+  // The arc: angle phi = -90 deg + 90 deg t / T around the centre, so the
+  // position is exactly a pair of sinusoids; the pan follows phi (a ramp)
+  // with a slow sway; the height rises 1.2 -> 7 m (minimum jerk) with a bob.
+  CameraMove m;
+  const double f_arc = 0.25 / T;  // a quarter turn over the shot
+  m.pivot[0] = ScalarProfile(0.0).AddSinusoid(R, f_arc, 0.0);
+  m.pivot[1] = ScalarProfile(R).AddSinusoid(R, f_arc, -M_PI / 2);
+  m.pivot[2] = ScalarProfile(1.2).AddStep(0, 0.8 * T, 5.8).AddSinusoid(0.3, 3.0 / T, 0.0);
+  m.pan = ScalarProfile(0.0).AddRamp(0.5 * M_PI / T).AddSinusoid(5 * kDeg, 2.0 / T, 0.0);
+  m.tilt = ScalarProfile(2 * kDeg).AddStep(0.05 * T, 0.85 * T, -20 * kDeg);
+  m.roll = ScalarProfile(0.0).AddSinusoid(0.4 * kDeg, 0.7, Uniform(rng, 0, 6.3));
+  out.trajectory = MakeCameraTrajectory(m, PupilInBody(c.lens, focus));
+  out.focus_mm = PerFrame(c, [&](double, double) { return focus; });
+  out.tstop = PerFrame(c, [](double, double) { return 8.0; });
+  out.description =
+      "outdoor crane: rise 1.2 -> 7 m along a 90 deg arc (r 15 m) around buildings, "
+      "pan 90 deg, tilt +2 -> -18 deg";
+  nlohmann::json j;
+  j["rise_m"] = {1.2, 7.0};
+  j["pan_deg"] = 90;
+  j["points_per_surface"] = SurfaceCounts(out.scene);
+  out.details_json = j.dump();
+  return out;
+}
+
 }  // namespace
 
 const std::vector<ScenarioInfo>& Scenarios() {
@@ -260,6 +494,18 @@ const std::vector<ScenarioInfo>& Scenarios() {
        "handheld walk into a room: shake, whip pan and back, focus pull 3.5 -> 1.6 m; 2 s "
        "(48 frames)",
        2.0, &BuildHandheld},
+      {"dolly", "lateral dolly 3 m past props at 2-7 m with a compensating pan; 4 s (96 frames)",
+       4.0, &BuildDolly},
+      {"focus_pull",
+       "18 mm wide lens near objects 0.3-3 m, focus pull 2.5 -> 0.35 -> 1.2 m, T4 -> T2; 4 s", 4.0,
+       &BuildFocusPull},
+      {"nodal_pan", "pan/tilt about the entrance pupil, far walls and points; 4 s", 4.0,
+       &BuildNodalPan},
+      {"low_texture", "pan onto a plain wall (a handful of tracks) and back; 6 s (144 frames)", 6.0,
+       &BuildLowTexture},
+      {"crane_long",
+       "outdoor crane rise and 90 deg arc, ~200 tracks per frame; 2000 frames (performance)",
+       2000.0 / 24.0, &BuildCraneLong},
   };
   return kScenarios;
 }

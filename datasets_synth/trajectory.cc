@@ -21,9 +21,15 @@ ScalarProfile& ScalarProfile::AddSinusoid(double amplitude, double freq_hz, doub
   return *this;
 }
 
+ScalarProfile& ScalarProfile::AddRamp(double rate) {
+  rate_ += rate;
+  return *this;
+}
+
 ScalarJet ScalarProfile::Eval(double t) const {
   ScalarJet j;
-  j.v = constant_;
+  j.v = constant_ + rate_ * t;
+  j.d1 = rate_;
   for (const Step& s : steps_) {
     const double T = s.t1 - s.t0;
     const std::array<double, 3> m = MinimumJerkStep((t - s.t0) / T);

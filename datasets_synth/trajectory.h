@@ -53,8 +53,8 @@ std::array<T, 3> MinimumJerkStep(const T& tau) {
           T(60) * tau * om * (T(1) - T(2) * tau)};
 }
 
-// A scalar function of time: a constant plus minimum-jerk steps plus
-// sinusoids, each with exact derivatives.
+// A scalar function of time: a constant plus a ramp plus minimum-jerk steps
+// plus sinusoids, each with exact derivatives.
 class ScalarProfile {
  public:
   ScalarProfile() = default;
@@ -65,6 +65,8 @@ class ScalarProfile {
   ScalarProfile& AddStep(double t0, double t1, double amplitude);
   // amplitude * sin(2 pi freq_hz t + phase_rad).
   ScalarProfile& AddSinusoid(double amplitude, double freq_hz, double phase_rad);
+  // rate * t (a constant rate, e.g. the angle of a circular arc).
+  ScalarProfile& AddRamp(double rate);
 
   ScalarJet Eval(double t) const;
 
@@ -75,7 +77,7 @@ class ScalarProfile {
   struct Sinusoid {
     double amplitude, freq_hz, phase_rad;
   };
-  double constant_ = 0;
+  double constant_ = 0, rate_ = 0;
   std::vector<Step> steps_;
   std::vector<Sinusoid> sinusoids_;
 };
