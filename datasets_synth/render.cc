@@ -397,7 +397,9 @@ struct PlateRenderer::Impl {
       hit = s;
     }
     if (!hit) return options.background;
-    const double w = options.filter_scale * best * angle / (n_ss * std::sqrt(std::max(bcos, 0.02)));
+    // Footprint: the major axis of the pixel's ellipse on the surface
+    // (t angle / cos i), so that grazing surfaces blur rather than alias.
+    const double w = options.filter_scale * best * angle / (n_ss * std::max(bcos, 0.02));
     const int sid = hit->surface;
     double value = textures.Get(surface_texture[size_t(sid)]).Evaluate(bu, bv, w);
     if (!mark_grid[size_t(sid)].empty()) {
@@ -529,13 +531,28 @@ Status RenderShotImages(const SynthShot& shot, const Scene& scene, const RenderO
   const int first = std::min(options.first_index, n_frames);
   const int last = options.count < 0 ? n_frames : std::min(n_frames, first + options.count);
   PlateRenderer renderer(shot, scene, options);
+  // PNG encoding of frame k (one writer thread) overlaps the rendering of
+  // frame k + 1.
+  std::thread writer;
+  Status written = Status::Ok();
+  auto join = [&] {
+    if (writer.joinable()) writer.join();
+  };
   for (int k = first; k < last; ++k) {
     if (progress) progress("images", double(k - first) / std::max(1, last - first));
     char name[32];
     std::snprintf(name, sizeof(name), "frame_%06u.png", unsigned(shot.frames[size_t(k)].frame));
-    const Status s = renderer.WriteFrame(size_t(k), dir + "/" + name);
-    if (!s.ok()) return s;
+    Image image = Image::Make(renderer.width(), renderer.height(), 1,
+                              options.bit_depth == 16 ? PixelDepth::kU16 : PixelDepth::kU8);
+    renderer.RenderPixels(size_t(k), &image.u16);
+    join();
+    if (!written.ok()) return written;
+    writer = std::thread([&written, image = std::move(image), path = dir + "/" + name] {
+      written = WritePng(path, image);
+    });
   }
+  join();
+  if (!written.ok()) return written;
   if (progress) progress("images", 1.0);
   return Status::Ok();
 }

@@ -11,6 +11,9 @@ namespace {
 // Uniform in [0, 1) from 24 bits of h starting at bit `shift`.
 inline double Bits01(uint64_t h, int shift) { return double((h >> shift) & 0xffffff) * 0x1.0p-24; }
 
+// Uniform in [0, 1) from 16 bits of h starting at bit `shift`.
+inline double Bits16(uint64_t h, int shift) { return double((h >> shift) & 0xffff) * 0x1.0p-16; }
+
 // 3 t^2 - 2 t^3 on t clamped to [0, 1].
 inline double Smoothstep01(double t) {
   t = std::min(1.0, std::max(0.0, t));
@@ -27,9 +30,11 @@ inline double Coverage(double sd, double w) {
   return std::min(1.0, std::max(0.0, 0.5 - sd / w));
 }
 
+// One splitmix64 finaliser over the key and the cell indices (each index
+// spread by its own odd multiplier first).
 inline uint64_t CellHash(uint64_t key, int64_t i, int64_t j) {
-  return Mix64(key ^ Mix64(uint64_t(i) * 0x9e3779b97f4a7c15ULL ^
-                           (uint64_t(j) * 0xc2b2ae3d27d4eb4fULL + 0x165667b19e3779f9ULL)));
+  return Mix64(key ^ (uint64_t(i) * 0x9e3779b97f4a7c15ULL) ^
+               (uint64_t(j) * 0xc2b2ae3d27d4eb4fULL + 0x165667b19e3779f9ULL));
 }
 
 // Perlin gradient noise on the unit grid, values in about [-1, 1]: corner
@@ -151,25 +156,26 @@ double Texture::EvaluateProcedural(double u, double v, double w) const {
     // The cell's shape.
     const double fi = std::floor(gu), fj = std::floor(gv);
     const uint64_t h = CellHash(o.key ^ 0x3c6ef372fe94f82aULL, int64_t(fi), int64_t(fj));
-    if (Bits01(h, 0) >= spec_.shape_density) continue;
+    // Bits of h: [0, 16) presence, [16, 32) size, [32, 48) contrast,
+    // [48, 56) and [56, 62) square orientation, [62, 64) disc (0) or square.
+    if (Bits16(h, 0) >= spec_.shape_density) continue;
     // Circumradius rho in [0.08, 0.2] cells, centre offset within
     // +-(0.5 - 2.5 rho): with the fade below (wc <= 2 rho) the prefiltered
     // edge stays inside the cell, so cells never cut a shape.
-    const double rho = 0.08 + 0.12 * Bits01(h, 24);
+    const double rho = 0.08 + 0.12 * Bits16(h, 16);
     const double fade = Fade(rho / std::max(wc, 1e-30));
     if (fade <= 0.0) continue;
     const uint64_t h2 = Mix64(h);
     const double room = std::max(0.0, 0.5 - 2.5 * rho);
     const double px = gu - fi - (0.5 + room * (2 * Bits01(h2, 0) - 1));
     const double py = gv - fj - (0.5 + room * (2 * Bits01(h2, 24) - 1));
-    const double contrast = spec_.shape_amp * (2 * Bits01(h, 40) - 1);
+    const double contrast = spec_.shape_amp * (2 * Bits16(h, 32) - 1);
     double sd;
-    if (h2 >> 63) {
-      sd = std::sqrt(px * px + py * py) - rho;  // disc
+    if ((h >> 62) == 0) {
+      sd = std::sqrt(px * px + py * py) - rho;  // disc (a quarter of the shapes)
     } else {
       // Rotated square of half side rho / sqrt(2); max-norm distance.
-      const uint64_t h3 = Mix64(h2);
-      double a = 2 * Bits01(h3, 0) - 1, b = 2 * Bits01(h3, 24) - 1;
+      double a = double((h >> 48) & 0xff) / 127.5 - 1, b = double((h >> 56) & 0x3f) / 31.5 - 1;
       const double n = std::sqrt(a * a + b * b);
       if (n < 1e-3) a = 1, b = 0;
       const double inv = n < 1e-3 ? 1.0 : 1.0 / n;

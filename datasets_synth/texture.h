@@ -13,10 +13,12 @@
 //   R(u, v) = clamp(mean + sum_k [ noise_amp G_k(u, v) fade(s_k / (4 w))
 //                                  + sum of the shapes of octave k ], 0, 1)
 //   G_k: gradient (Perlin) noise of wavelength s_k, values in about [-1, 1];
-//   shape: with probability `shape_density` a cell holds one disc or one
-//     rotated square (50/50) of circumradius rho in [0.15, 0.4] s_k, inside
-//     its cell, of signed contrast c uniform in +-shape_amp; it adds
-//     c coverage(sd / w) fade(rho / w), sd = signed distance to its edge.
+//   shape: with probability `shape_density` a cell holds one disc (1/4) or
+//     one rotated square (3/4: corners) of circumradius rho in [0.08, 0.2]
+//     s_k, centred within +-(0.5 - 2.5 rho) s_k of the cell centre (so its
+//     prefiltered edge never crosses the cell), of signed contrast c uniform
+//     in +-shape_amp; it adds c coverage(sd / w) fade(rho / w), sd = signed
+//     distance to its edge (Euclidean for discs, max-norm for squares).
 //   coverage(t) = clamp(0.5 - t, 0, 1): a box filter of width w across the
 //     edge (the exact area fraction of a pixel-wide box on a straight edge),
 //     symmetric, so a feature's centroid is not biased by the prefilter.
@@ -46,7 +48,7 @@ struct TextureSpec {
   // kProcedural.
   double mean = 0.45;            // mean reflectance
   double noise_amp = 0.05;       // gradient noise amplitude per octave
-  double shape_amp = 0.28;       // largest shape contrast per octave
+  double shape_amp = 0.32;       // largest shape contrast per octave
   double shape_density = 0.55;   // probability that a cell holds a shape
   double coarse_scale_m = 2.0;   // cell size of octave 0, m
   double fine_scale_m = 0.0015;  // smallest cell size, m

@@ -170,7 +170,9 @@ TEST(RenderLens, VignettingModelMatchesLensmodel) {
 
 // A dark dot on a light plane, rendered off-axis (where distortion and the
 // pupil shift matter), found by its centroid, agrees with lensmodel's exact
-// projection of the dot's centre.
+// projection of the dot's centre. (Seen obliquely, a disc's image centroid
+// is off its centre's image by about R^2 tan(i) / Z, 0.01 px here: the
+// bound 0.05 px leaves room for that and for the pixel sampling.)
 TEST(RenderImage, DotCentroidIsTheExactProjection) {
   SynthShot shot = MakeShot(1);
   FrameTruth& f = shot.frames[0];
@@ -211,6 +213,73 @@ TEST(RenderImage, DotCentroidIsTheExactProjection) {
     EXPECT_LT(err, 0.05) << "target " << target.transpose() << " centroid " << m.mx << " " << m.my;
   }
   std::printf("dot centroid vs exact projection: worst %.4f px\n", worst);
+}
+
+// The mark of a scene point (an X-junction) is centred on the point's exact
+// projection. With a prefilter 5 pixels wide the junction is, within 2.5
+// pixels of its centre, exactly mid + k q1 q2 (q1, q2 the rotated surface
+// coordinates, affine in the image there), a saddle whose stationary point
+// a quadric fit to the 3 x 3 pixels around it recovers. (A centroid would
+// not do: perspective on an oblique surface biases it by ~R^2 tan(i) / Z.)
+TEST(RenderImage, MarkCentreIsThePointProjection) {
+  SynthShot shot = MakeShot(1);
+  FrameTruth& f = shot.frames[0];
+  SetFocus(shot, &f, 700.0);
+  const SE3d T_W_C(SO3d::exp(Eigen::Vector3d(0.05, -0.08, 0.3)), Eigen::Vector3d(0.1, -0.2, 0));
+  PoseFrame(&f, T_W_C);
+  const CookeCamera cam = LensmodelCamera(shot, f);
+  Scene scene;  // a 1.6 m x 1.2 m plane filling the view, 1.2 m ahead
+  scene.AddRectangle("plane", 0, Eigen::Vector3d(-0.7, -0.8, 1.2), Eigen::Vector3d::UnitX(),
+                     Eigen::Vector3d::UnitY(), 1.6, 1.2);
+  Rng rng(8);
+  scene.set_mark_radius_m(0.03);  // about 8 px at 1.2 m
+  scene.SamplePointsOnSurfaces(30, rng, {}, 0.1);
+  RenderOptions o = CleanOptions();
+  o.draw_marks = true;
+  o.filter_scale = 5;
+  TextureSpec flat;
+  flat.kind = TextureKind::kFlat;
+  flat.mean = 0.5;
+  o.textures[0] = flat;
+  PlateRenderer r(shot, scene, o);
+  std::vector<float> s;
+  r.RenderSignal(0, &s);
+  int measured = 0;
+  double worst = 0;
+  for (const ScenePoint& p : scene.points()) {
+    Eigen::Vector2d uv;
+    if (!cam.Project(T_W_C.inverse() * p.p_W, &uv)) continue;
+    const int cx = int(std::lround(uv.x())), cy = int(std::lround(uv.y()));
+    if (cx < 2 || cy < 2 || cx > 320 - 3 || cy > 180 - 3) continue;
+    bool alone = true;  // no other mark within reach of the 3 x 3 pixels
+    for (const ScenePoint& q : scene.points()) {
+      if (q.id != p.id && (q.p_W - p.p_W).norm() < 0.07) alone = false;
+    }
+    if (!alone) continue;
+    // Least squares I = a + b x + c y + d x^2 + e x y + g y^2, x, y relative
+    // to (cx, cy); stationary point: [2d e; e 2g] [x; y] = -[b; c].
+    Eigen::Matrix<double, 9, 6> A;
+    Eigen::Matrix<double, 9, 1> I;
+    int row = 0;
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx, ++row) {
+        A.row(row) << 1, dx, dy, dx * dx, dx * dy, dy * dy;
+        I(row) = s[size_t(cy + dy) * 320 + size_t(cx + dx)];
+      }
+    }
+    const Eigen::Matrix<double, 6, 1> q = A.colPivHouseholderQr().solve(I);
+    Eigen::Matrix2d H;
+    H << 2 * q(3), q(4), q(4), 2 * q(5);
+    ASSERT_LT(H.determinant(), 0.0) << "no saddle at point " << p.id;
+    const Eigen::Vector2d c = Eigen::Vector2d(cx, cy) - H.inverse() * Eigen::Vector2d(q(1), q(2));
+    const double err = (c - uv).norm();
+    worst = std::max(worst, err);
+    EXPECT_LT(err, 0.02) << "point " << p.id << " at " << uv.transpose() << " saddle at "
+                         << c.transpose();
+    ++measured;
+  }
+  EXPECT_GE(measured, 8);
+  std::printf("mark junctions vs exact projection: %d marks, worst %.4f px\n", measured, worst);
 }
 
 // Without supersampling, the prefiltered texture alone keeps the centroid
