@@ -1,0 +1,348 @@
+#include "eval/eval.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <unordered_map>
+
+#include "core/csv.h"
+
+namespace pt::eval {
+
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+// Rotation angle of R, deg (from the quaternion: well conditioned near 0).
+double AngleDeg(const Eigen::Matrix3d& R) {
+  const Eigen::Quaterniond q(R);
+  return 2.0 * std::atan2(q.vec().norm(), std::abs(q.w())) * kRadToDeg;
+}
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  // Linear interpolation between order statistics (type 7).
+  const double h = q * double(v.size() - 1);
+  const size_t lo = size_t(std::floor(h));
+  const size_t hi = std::min(v.size() - 1, lo + 1);
+  return v[lo] + (h - double(lo)) * (v[hi] - v[lo]);
+}
+
+}  // namespace
+
+EvalResult ScoreTrajectory(const std::vector<CameraRow>& estimate,
+                           const std::vector<CameraRow>& truth, bool vision_only,
+                           double min_spread_m) {
+  EvalResult r;
+  r.vision_only = vision_only;
+  r.solve_frames = int(estimate.size());
+  r.truth_frames = int(truth.size());
+  std::map<long long, const CameraRow*> by_frame;
+  for (const CameraRow& c : truth) by_frame[c.frame] = &c;
+  std::vector<CameraRow> est, tru;
+  for (const CameraRow& e : estimate) {
+    auto it = by_frame.find(e.frame);
+    if (it == by_frame.end()) continue;
+    est.push_back(e);
+    tru.push_back(*it->second);
+  }
+  if (est.size() < 3) throw std::invalid_argument("ScoreTrajectory: fewer than 3 common frames");
+  const TrajectoryScore s = AlignAndScore(
+      est, tru, vision_only ? AlignMode::kSimilarity : AlignMode::kYawTranslation, min_spread_m);
+  r.matched_frames = s.matched;
+  r.R = s.R;
+  r.t = s.t;
+  r.scale = s.scale;
+  r.yaw_deg = s.yaw_deg;
+  r.yaw_from_rotations = s.yaw_from_rotations;
+  r.path_length_m = s.path_length_m;
+  // Per-frame errors from the alignment.
+  double sp = 0, sr = 0, sg = 0;
+  const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
+  for (size_t i = 0; i < est.size(); ++i) {
+    FrameError f;
+    f.frame = est[i].frame;
+    const Eigen::Vector3d a = r.scale * (r.R * est[i].t) + r.t;
+    f.position_m = (a - tru[i].t).norm();
+    const Eigen::Matrix3d Re = r.R * est[i].q.toRotationMatrix();
+    const Eigen::Matrix3d Rt = tru[i].q.toRotationMatrix();
+    f.rotation_deg = AngleDeg(Rt.transpose() * Re);
+    const Eigen::Vector3d ge = Re.transpose() * z, gt = Rt.transpose() * z;
+    f.gravity_deg = std::atan2(ge.cross(gt).norm(), ge.dot(gt)) * kRadToDeg;
+    sp += f.position_m * f.position_m;
+    sr += f.rotation_deg * f.rotation_deg;
+    sg += f.gravity_deg * f.gravity_deg;
+    r.position_max_m = std::max(r.position_max_m, f.position_m);
+    r.rotation_max_deg = std::max(r.rotation_max_deg, f.rotation_deg);
+    r.gravity_max_deg = std::max(r.gravity_max_deg, f.gravity_deg);
+    r.per_frame.push_back(f);
+  }
+  const double n = double(est.size());
+  r.position_rmse_m = std::sqrt(sp / n);
+  r.rotation_rmse_deg = std::sqrt(sr / n);
+  r.gravity_rmse_deg = std::sqrt(sg / n);
+  // Scale: from a similarity fit, when the positions span enough.
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const CameraRow& c : tru) mean += c.t;
+  mean /= n;
+  double spread = 0;
+  for (const CameraRow& c : tru) spread = std::max(spread, (c.t - mean).norm());
+  if (spread >= min_spread_m) {
+    const TrajectoryScore sim = vision_only ? s : AlignAndScore(est, tru, AlignMode::kSimilarity);
+    r.scale_error = 1.0 / sim.scale - 1.0;
+  }
+  return r;
+}
+
+Result<std::vector<TrackRow>> ReadTrackRows(const std::string& path) {
+  using R = Result<std::vector<TrackRow>>;
+  auto table = CsvTable::Read(path, {"frame", "track", "u", "v"});
+  if (!table.ok()) return R::Fail(table.error());
+  std::vector<TrackRow> rows;
+  rows.reserve(table->rows());
+  for (size_t i = 0; i < table->rows(); ++i) {
+    auto f = table->GetInt(i, "frame");
+    if (!f.ok()) return R::Fail(f.error());
+    auto t = table->GetInt(i, "track");
+    if (!t.ok()) return R::Fail(t.error());
+    auto u = table->GetDouble(i, "u");
+    if (!u.ok()) return R::Fail(u.error());
+    auto v = table->GetDouble(i, "v");
+    if (!v.ok()) return R::Fail(v.error());
+    rows.push_back({*f, *t, Eigen::Vector2d(*u, *v)});
+  }
+  return rows;
+}
+
+TrackAccuracy ScoreTracks(const std::vector<TrackRow>& tracks, const std::vector<TrackRow>& clean,
+                          double associate_px) {
+  TrackAccuracy acc;
+  // Truth by frame, and by (point, frame).
+  std::map<long long, std::vector<const TrackRow*>> clean_by_frame;
+  std::map<std::pair<long long, long long>, Eigen::Vector2d> clean_at;
+  for (const TrackRow& c : clean) {
+    clean_by_frame[c.frame].push_back(&c);
+    clean_at[{c.track, c.frame}] = c.uv;
+  }
+  // Each track's observations in frame order.
+  std::map<long long, std::vector<const TrackRow*>> by_track;
+  for (const TrackRow& t : tracks) by_track[t.track].push_back(&t);
+  const int bins[6] = {0, 1, 5, 20, 100, -1};
+  std::vector<std::vector<double>> bin_err(5);
+  std::vector<double> all;
+  for (auto& [id, obs] : by_track) {
+    std::sort(obs.begin(), obs.end(),
+              [](const TrackRow* a, const TrackRow* b) { return a->frame < b->frame; });
+    acc.n_tracks++;
+    const TrackRow& first = *obs.front();
+    long long point = -1;
+    double best = associate_px;
+    auto it = clean_by_frame.find(first.frame);
+    if (it != clean_by_frame.end()) {
+      for (const TrackRow* c : it->second) {
+        const double d = (c->uv - first.uv).norm();
+        if (d <= best) {
+          best = d;
+          point = c->track;
+        }
+      }
+    }
+    if (point < 0) continue;
+    acc.n_tracks_associated++;
+    for (const TrackRow* o : obs) {
+      auto c = clean_at.find({point, o->frame});
+      if (c == clean_at.end()) {
+        acc.n_without_truth++;
+        continue;
+      }
+      const double e = (o->uv - c->second).norm();
+      all.push_back(e);
+      acc.max_px = std::max(acc.max_px, e);
+      const long long age = o->frame - first.frame;
+      for (int b = 0; b < 5; ++b) {
+        if (age >= bins[b] && (bins[b + 1] < 0 || age < bins[b + 1]))
+          bin_err[size_t(b)].push_back(e);
+      }
+    }
+  }
+  acc.n_observations = int(all.size());
+  acc.median_px = Quantile(all, 0.5);
+  acc.p95_px = Quantile(all, 0.95);
+  for (int b = 0; b < 5; ++b) {
+    AgeBin bin;
+    bin.age_min = bins[b];
+    bin.age_max = bins[b + 1];
+    bin.n = int(bin_err[size_t(b)].size());
+    bin.median_px = Quantile(bin_err[size_t(b)], 0.5);
+    bin.p95_px = Quantile(bin_err[size_t(b)], 0.95);
+    acc.by_age.push_back(bin);
+  }
+  return acc;
+}
+
+Result<EvalResult> EvaluateSolve(const std::string& shot_dir, const std::string& solve_dir,
+                                 const EvalOptions& options) {
+  using R = Result<EvalResult>;
+  namespace fs = std::filesystem;
+  auto truth = ReadCameraCsv((fs::path(shot_dir) / "truth" / "camera.csv").string());
+  if (!truth.ok()) return R::Fail(truth.error());
+  auto est = ReadCameraCsv((fs::path(solve_dir) / "camera.csv").string());
+  if (!est.ok()) return R::Fail(est.error());
+
+  // report.json (optional): vision-only flag and time offset.
+  nlohmann::json report;
+  const std::string report_path = (fs::path(solve_dir) / "report.json").string();
+  bool have_report = false;
+  if (fs::exists(report_path)) {
+    std::ifstream in(report_path);
+    try {
+      report = nlohmann::json::parse(in);
+      have_report = true;
+    } catch (const std::exception& e) {
+      return R::Fail(report_path + ": not valid JSON (" + e.what() + ")");
+    }
+  }
+  bool vision_only = false;
+  std::string reason;
+  if (options.mode == EvalMode::kVisionOnly) {
+    vision_only = true;
+    reason = "--vision-only";
+  } else if (options.mode == EvalMode::kImuAided) {
+    reason = "--imu";
+  } else if (have_report && report.contains("options") && report["options"].contains("imu") &&
+             report["options"]["imu"].is_boolean()) {
+    vision_only = !report["options"]["imu"].get<bool>();
+    reason = std::string("report.json options.imu = ") + (vision_only ? "false" : "true");
+  } else {
+    reason = "default (no report.json options.imu): IMU-aided";
+  }
+  EvalResult r;
+  try {
+    r = ScoreTrajectory(*est, *truth, vision_only, options.min_spread_m);
+  } catch (const std::invalid_argument&) {
+    return R::Fail(solve_dir + "/camera.csv: fewer than 3 frames in common with " + shot_dir +
+                   "/truth/camera.csv");
+  }
+  r.mode_reason = reason;
+
+  // Time offset.
+  if (have_report && report.contains("time_offset") && report["time_offset"].contains("td_s") &&
+      report["time_offset"]["td_s"].is_number()) {
+    r.td_estimated_s = report["time_offset"]["td_s"].get<double>();
+    const std::string params_path = (fs::path(shot_dir) / "truth" / "params.json").string();
+    std::ifstream in(params_path);
+    if (!in) return R::Fail(params_path + ": cannot open (needed for the time-offset error)");
+    try {
+      const nlohmann::json p = nlohmann::json::parse(in);
+      if (!p.contains("time_offset_td_s") || !p["time_offset_td_s"].is_number()) {
+        return R::Fail(params_path + ": no number time_offset_td_s");
+      }
+      r.td_true_s = p["time_offset_td_s"].get<double>();
+      r.td_error_s = *r.td_estimated_s - *r.td_true_s;
+    } catch (const std::exception& e) {
+      return R::Fail(params_path + ": not valid JSON (" + e.what() + ")");
+    }
+  }
+
+  if (!options.tracks_path.empty()) {
+    auto tracks = ReadTrackRows(options.tracks_path);
+    if (!tracks.ok()) return R::Fail(tracks.error());
+    const std::string clean_path = (fs::path(shot_dir) / "truth" / "tracks_clean.csv").string();
+    auto clean = ReadTrackRows(clean_path);
+    if (!clean.ok()) return R::Fail(clean.error());
+    r.tracks = ScoreTracks(*tracks, *clean, options.associate_px);
+  }
+  return r;
+}
+
+std::string EvalJson(const EvalResult& r) {
+  nlohmann::json j;
+  j["format"] = "pupiltrack-eval/1";
+  j["alignment"] = {{"mode", r.vision_only ? "similarity" : "yaw+translation"},
+                    {"reason", r.mode_reason},
+                    {"scale", r.scale},
+                    {"yaw_deg", r.yaw_deg},
+                    {"yaw_from_rotations", r.yaw_from_rotations},
+                    {"t_m", {r.t.x(), r.t.y(), r.t.z()}}};
+  j["frames"] = {
+      {"matched", r.matched_frames}, {"solve", r.solve_frames}, {"truth", r.truth_frames}};
+  j["position_rmse_m"] = r.position_rmse_m;
+  j["position_max_m"] = r.position_max_m;
+  j["rotation_rmse_deg"] = r.rotation_rmse_deg;
+  j["rotation_max_deg"] = r.rotation_max_deg;
+  j["gravity_rmse_deg"] = r.gravity_rmse_deg;
+  j["gravity_max_deg"] = r.gravity_max_deg;
+  j["scale_error"] = r.scale_error ? nlohmann::json(*r.scale_error) : nlohmann::json(nullptr);
+  j["path_length_m"] = r.path_length_m;
+  if (r.td_error_s) {
+    j["time_offset"] = {
+        {"estimated_s", *r.td_estimated_s}, {"true_s", *r.td_true_s}, {"error_s", *r.td_error_s}};
+  }
+  nlohmann::json per = nlohmann::json::array();
+  for (const FrameError& f : r.per_frame) {
+    per.push_back({{"frame", f.frame},
+                   {"position_m", f.position_m},
+                   {"rotation_deg", f.rotation_deg},
+                   {"gravity_deg", f.gravity_deg}});
+  }
+  j["per_frame"] = per;
+  if (r.tracks) {
+    const TrackAccuracy& t = *r.tracks;
+    nlohmann::json bins = nlohmann::json::array();
+    for (const AgeBin& b : t.by_age) {
+      bins.push_back(
+          {{"age_min", b.age_min},
+           {"age_max", b.age_max < 0 ? nlohmann::json(nullptr) : nlohmann::json(b.age_max)},
+           {"n", b.n},
+           {"median_px", b.median_px},
+           {"p95_px", b.p95_px}});
+    }
+    j["tracks"] = {{"n_tracks", t.n_tracks},
+                   {"n_tracks_associated", t.n_tracks_associated},
+                   {"n_observations", t.n_observations},
+                   {"n_without_truth", t.n_without_truth},
+                   {"median_px", t.median_px},
+                   {"p95_px", t.p95_px},
+                   {"max_px", t.max_px},
+                   {"by_age", bins}};
+  }
+  return j.dump(1) + "\n";
+}
+
+std::string EvalSummary(const EvalResult& r) {
+  char buf[512];
+  std::string s;
+  std::snprintf(buf, sizeof(buf),
+                "%d frames matched; alignment %s (%s), scale %.6f, yaw %.4f deg\n"
+                "position RMSE %.6f m, max %.6f m (path %.3f m)\n"
+                "rotation RMSE %.5f deg, max %.5f deg; gravity RMSE %.5f deg, max %.5f deg\n",
+                r.matched_frames, r.vision_only ? "similarity" : "yaw+translation",
+                r.mode_reason.c_str(), r.scale, r.yaw_deg, r.position_rmse_m, r.position_max_m,
+                r.path_length_m, r.rotation_rmse_deg, r.rotation_max_deg, r.gravity_rmse_deg,
+                r.gravity_max_deg);
+  s += buf;
+  if (r.scale_error) {
+    std::snprintf(buf, sizeof(buf), "scale error %+.6f\n", *r.scale_error);
+    s += buf;
+  }
+  if (r.td_error_s) {
+    std::snprintf(buf, sizeof(buf), "time offset %.6f s (true %.6f s), error %+.6f s\n",
+                  *r.td_estimated_s, *r.td_true_s, *r.td_error_s);
+    s += buf;
+  }
+  if (r.tracks) {
+    std::snprintf(buf, sizeof(buf),
+                  "tracks: %d of %d associated, %d observations: median %.4f px, p95 %.4f px, "
+                  "max %.3f px\n",
+                  r.tracks->n_tracks_associated, r.tracks->n_tracks, r.tracks->n_observations,
+                  r.tracks->median_px, r.tracks->p95_px, r.tracks->max_px);
+    s += buf;
+  }
+  return s;
+}
+
+}  // namespace pt::eval

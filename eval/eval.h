@@ -1,0 +1,117 @@
+// Scoring a solve against a synthetic shot's truth (`pupiltrack eval SHOT
+// SOLVE_DIR`; docs/eval.md).
+//
+// Trajectory. SOLVE_DIR/camera.csv and SHOT/truth/camera.csv are matched by
+// frame number. What the solve leaves free is aligned with solver/align.h's
+// AlignAndScore (one alignment implementation in the project):
+//   IMU-aided (kYawTranslation): b ~= Rz(psi) a + t
+//   vision-only (kSimilarity):   b ~= s R a + t
+// Mode: EvalOptions::mode, or (kAuto) SOLVE_DIR/report.json's options.imu
+// (false: vision-only), IMU-aided when there is no report.
+// Per matched frame i (a_i, R_i estimated, b_i, Q_i true; (s, R, t) the
+// alignment):
+//   position error  |s R a_i + t - b_i|                              m
+//   rotation error  angle(Q_i^T R R_i)                               deg
+//   gravity error   angle between (R R_i)^T z and Q_i^T z: the error of
+//                   the world vertical seen in the camera (roll/pitch),
+//                   invariant to yaw                                  deg
+// Scale error: 1 / s_sim - 1 with s_sim the similarity fit's scale (in both
+// modes: the solve's distances are (1 + scale_error) times the true ones).
+// Time offset: report.json time_offset.td_s against truth/params.json
+// time_offset_td_s, when the report has one.
+//
+// Tracks (optional, a tracks.csv): each track is associated with the truth
+// point whose clean projection (truth/tracks_clean.csv) is nearest to the
+// track's first observation, within `associate_px`; its error at each frame
+// is the distance to that point's clean projection there. Statistics: median
+// and 95th percentile over all observations, and by track age (frames since
+// the track's first observation) in bins [0,1) [1,5) [5,20) [20,100)
+// [100,inf). Observations without a truth projection of their point at that
+// frame, and tracks with no truth point within associate_px, are counted.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/result.h"
+#include "solver/align.h"
+
+namespace pt::eval {
+
+enum class EvalMode { kAuto, kImuAided, kVisionOnly };
+
+struct EvalOptions {
+  EvalMode mode = EvalMode::kAuto;
+  std::string tracks_path;     // empty: no track accuracy
+  double associate_px = 3.0;   // track -> truth point association radius
+  double min_spread_m = 0.05;  // AlignAndScore's nodal-pan threshold
+};
+
+struct FrameError {
+  long long frame = 0;
+  double position_m = 0, rotation_deg = 0, gravity_deg = 0;
+};
+
+struct AgeBin {
+  int age_min = 0, age_max = 0;  // [age_min, age_max), age_max < 0: unbounded
+  int n = 0;
+  double median_px = 0, p95_px = 0;
+};
+
+struct TrackAccuracy {
+  int n_tracks = 0, n_tracks_associated = 0;
+  int n_observations = 0;   // compared with a truth projection
+  int n_without_truth = 0;  // observations whose point has no truth there
+  double median_px = 0, p95_px = 0, max_px = 0;
+  std::vector<AgeBin> by_age;
+};
+
+struct EvalResult {
+  bool vision_only = false;
+  std::string mode_reason;  // "--vision-only", "report.json options.imu = false", ...
+  int matched_frames = 0, solve_frames = 0, truth_frames = 0;
+  // Alignment applied to the estimate: b ~= scale R a + t.
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  double scale = 1.0, yaw_deg = 0;
+  bool yaw_from_rotations = false;
+  double position_rmse_m = 0, position_max_m = 0;
+  double rotation_rmse_deg = 0, rotation_max_deg = 0;
+  double gravity_rmse_deg = 0, gravity_max_deg = 0;
+  // 1 / s_similarity - 1; absent when the positions span less than
+  // min_spread_m (a nodal pan: no scale to measure).
+  std::optional<double> scale_error;
+  double path_length_m = 0;
+  std::optional<double> td_estimated_s, td_true_s, td_error_s;
+  std::vector<FrameError> per_frame;
+  std::optional<TrackAccuracy> tracks;
+};
+
+// Scores SOLVE_DIR against SHOT. Errors (Result) name the file.
+Result<EvalResult> EvaluateSolve(const std::string& shot_dir, const std::string& solve_dir,
+                                 const EvalOptions& options = EvalOptions());
+
+// The alignment and errors of an estimate against the truth (the core of
+// EvaluateSolve, for tests). Throws std::invalid_argument if fewer than 3
+// frames match.
+EvalResult ScoreTrajectory(const std::vector<CameraRow>& estimate,
+                           const std::vector<CameraRow>& truth, bool vision_only,
+                           double min_spread_m = 0.05);
+
+// Track accuracy of tracks.csv rows against tracks_clean.csv rows.
+struct TrackRow {
+  long long frame = 0;
+  long long track = 0;
+  Eigen::Vector2d uv = Eigen::Vector2d::Zero();
+};
+TrackAccuracy ScoreTracks(const std::vector<TrackRow>& tracks, const std::vector<TrackRow>& clean,
+                          double associate_px);
+Result<std::vector<TrackRow>> ReadTrackRows(const std::string& path);
+
+// The JSON of eval.json (docs/eval.md) and a short text summary.
+std::string EvalJson(const EvalResult& r);
+std::string EvalSummary(const EvalResult& r);
+
+}  // namespace pt::eval
