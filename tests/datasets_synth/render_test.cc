@@ -518,6 +518,85 @@ TEST(RenderImage, MotionBlurSmearsAlongTheMotion) {
   EXPECT_LT(worst, 1e-6);
 }
 
+// A pan (rotation about C y) during the exposure, with the exact
+// trajectory: the dot's image variance grows by the variance of its
+// sub-frame projections (from lensmodel's camera at the trajectory's
+// poses), and the second-order pose from the frame's body state (no
+// trajectory given) renders the same frame.
+TEST(RenderImage, MotionBlurOfAPanFollowsTheTrajectory) {
+  SynthShot shot = MakeShot(1);
+  FrameTruth& f = shot.frames[0];
+  const SE3d T_B_C = f.body.T_W_B().inverse() * f.T_W_C;
+  // Camera looking along W +z at t = 0; angle(t) = 0.5 sin(pi t) rad about
+  // C y: 1.57 rad/s at t = 0.
+  const Eigen::Vector3d axis_B = T_B_C.so3() * Eigen::Vector3d::UnitY();
+  AxisRotation pan;
+  pan.axis_B = axis_B;
+  pan.angle.AddSinusoid(0.5, 0.5, 0.0);
+  const SE3d T_W_B0 = T_B_C.inverse();  // T_W_C(0) = identity
+  ParametricTrajectory traj(
+      T_W_B0.so3(), {pan},
+      {ScalarProfile(T_W_B0.translation().x()), ScalarProfile(T_W_B0.translation().y()),
+       ScalarProfile(T_W_B0.translation().z())});
+  f.time_s = 0.0;
+  f.body = traj.At(0.0);
+  f.T_W_C = f.body.T_W_B() * T_B_C;
+  ASSERT_NEAR((f.T_W_C.translation()).norm(), 0.0, 1e-12);
+  const double z = 2.0;
+  const CookeCamera cam = LensmodelCamera(shot, f);
+  const CameraRay ray = cam.RayFromPixel(Eigen::Vector2d(150.3, 70.6));
+  const Eigen::Vector3d p_W =
+      ray.origin_C + (z - ray.origin_C.z()) / ray.direction_C.z() * ray.direction_C;
+  Scene scene = PlaneScene(z);
+  RenderOptions o = CleanOptions();
+  o.samples_per_pixel = 4;
+  TextureSpec dot;
+  dot.kind = TextureKind::kDot;
+  dot.dot_u = p_W.x() + 4;
+  dot.dot_v = p_W.y() + 4;
+  dot.dot_radius_m = 0.018;  // about 2.9 px
+  o.textures[0] = dot;
+  std::vector<float> sharp, blurred, taylor;
+  PlateRenderer(shot, scene, o).RenderSignal(0, &sharp);
+  const int n = 16;
+  o.motion_blur_samples = n;
+  PlateRenderer(shot, scene, o).RenderSignal(0, &taylor);
+  o.trajectory = &traj;
+  PlateRenderer(shot, scene, o).RenderSignal(0, &blurred);
+  // Expected smear: the variance of the sub-frame projections.
+  const double exposure = o.shutter_angle_deg / 360.0 / shot.options.fps;
+  double mx = 0, my = 0, sxx = 0, syy = 0;
+  for (int i = 0; i < n; ++i) {
+    const double t = exposure * ((i + 0.5) / n - 0.5);
+    const SE3d T_W_C = traj.At(t).T_W_B() * T_B_C;
+    Eigen::Vector2d uv;
+    ASSERT_TRUE(cam.Project(T_W_C.inverse() * p_W, &uv));
+    mx += uv.x() / n;
+    my += uv.y() / n;
+    sxx += uv.x() * uv.x() / n;
+    syy += uv.y() * uv.y() / n;
+  }
+  const double var_x = sxx - mx * mx, var_y = syy - my * my;
+  ASSERT_GT(var_x, 5.0);  // a sweep of more than 8 px
+  const double ref = o.white_level * dot.background;
+  const Moments a = DarkMoments(sharp, 320, ref, 150, 71, 14);
+  const Moments b = DarkMoments(blurred, 320, ref, 150, 71, 14);
+  EXPECT_NEAR(b.vxx - a.vxx, var_x, 0.03 * var_x);
+  EXPECT_NEAR(b.vyy - a.vyy, var_y, 0.02 * a.vyy);
+  EXPECT_NEAR(b.mx, mx, 0.05);
+  EXPECT_NEAR(b.my, my, 0.05);
+  // Second-order poses: the neglected third-order rotation over +-E/2 is
+  // ~(w E / 2)^3 / 6 = 2e-6 rad, 1e-3 px: a pixel differs by far less than
+  // the dot's contrast (0.64) times 1e-2.
+  double worst = 0;
+  for (size_t k = 0; k < blurred.size(); ++k) {
+    worst = std::max(worst, double(std::fabs(blurred[k] - taylor[k])));
+  }
+  EXPECT_LT(worst, 0.64 * 1e-2);
+  std::printf("pan blur: smear var %.2f px^2, measured %.2f; trajectory vs second order: %.2e\n",
+              var_x, b.vxx - a.vxx, worst);
+}
+
 // Same inputs -> the same bytes (whatever the thread count); another seed
 // -> other noise and textures.
 TEST(RenderFiles, DeterministicAndSeeded) {
