@@ -25,13 +25,24 @@ std::vector<float> SynthLens::ShadingFloats() const {
   return v;
 }
 
+namespace {
+// x rounded to the nearest float32, through a volatile float: GCC 12.2 at
+// -O2/-O3 lost the round trip of the adjacent pair S_min, a_nom in the
+// struct copy below (vectorised), found by tracks_test (a_nom stayed 45.4
+// instead of the file's 45.400001526).
+double ToFloat32(double x) {
+  volatile float f = static_cast<float>(x);
+  return static_cast<double>(f);
+}
+}  // namespace
+
 SynthLens SynthLens::RoundedToFloat32() const {
   SynthLens r = *this;
-  r.S_min_mm = double(float(S_min_mm));
-  r.a_nom_mm = double(float(a_nom_mm));
-  for (auto& p : r.poly)
-    for (double& c : p) c = double(float(c));
-  for (double& c : r.shading) c = double(float(c));
+  r.S_min_mm = ToFloat32(S_min_mm);
+  r.a_nom_mm = ToFloat32(a_nom_mm);
+  for (size_t i = 0; i < r.poly.size(); ++i)
+    for (size_t j = 0; j < 4; ++j) r.poly[i][j] = ToFloat32(poly[i][j]);
+  for (size_t i = 0; i < r.shading.size(); ++i) r.shading[i] = ToFloat32(shading[i]);
   return r;
 }
 

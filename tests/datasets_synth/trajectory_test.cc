@@ -223,5 +223,29 @@ TEST(CookeExample, RestOrientationsMatchSeedSection6) {
   }
 }
 
+// Every camera-motion scenario at a test size: exact derivatives and the
+// noise-free IMU integrating back onto the trajectory.
+TEST(Scenarios, TrajectoriesHaveExactDerivativesAndIntegrateBack) {
+  for (const char* name :
+       {"handheld", "dolly", "focus_pull", "nodal_pan", "low_texture", "crane_long"}) {
+    SCOPED_TRACE(name);
+    const ScenarioInfo* info = FindScenario(name);
+    ASSERT_NE(info, nullptr);
+    ScenarioContext c;
+    c.n_frames = 48;
+    c.fps = 24;
+    c.lens = DefaultSynthLens32mm().RoundedToFloat32();
+    Rng rng(5);
+    ScenarioSetup s = info->build(c, rng);
+    ASSERT_TRUE(s.trajectory);
+    EXPECT_EQ(s.focus_mm.size(), 48u);
+    EXPECT_EQ(s.tstop.size(), 48u);
+    // Away from the ends of minimum-jerk steps (their jerk is discontinuous
+    // there, which the stencil would straddle).
+    for (double t : {0.17, 0.77, 1.23, 1.87}) ExpectDerivativesMatch(*s.trajectory, t);
+    ExpectIntegrationReturnsToTrajectory(*s.trajectory, 0.0, 2.0);
+  }
+}
+
 }  // namespace
 }  // namespace pt::synth
