@@ -303,7 +303,7 @@ ScenarioSetup BuildFocusPull(const ScenarioContext& c, Rng& rng) {
   out.lens = WideSynthLens18mm();
   const SynthLens lens = out.lens->RoundedToFloat32();
   const double f_mm = lens.Param(kF, 1000.0);
-  const Eigen::Vector3d eye0(0, 0, 0.45);
+  const Eigen::Vector3d eye0(0, 0, 0.2);  // low, near the objects
   const auto room = AddRoom(out.scene, -2.5, 2.5, -1, 3.2, 2.0, 10);
   for (int id : room)
     SamplePoints(out.scene, id, id == room[0] ? 60.0 : 25.0, rng, eye0, f_mm, 0.0165);
@@ -323,7 +323,7 @@ ScenarioSetup BuildFocusPull(const ScenarioContext& c, Rng& rng) {
   m.pivot[1] = ScalarProfile(-0.15).AddStep(0, T, 0.12);
   m.pivot[2] = ScalarProfile(eye0.z()).AddSinusoid(0.01, 0.5 / T, 0.0);
   m.pan = ScalarProfile(8 * kDeg).AddStep(0, T, -14 * kDeg);
-  m.tilt = ScalarProfile(-16 * kDeg).AddSinusoid(1.0 * kDeg, 1.0 / T, 0.3);
+  m.tilt = ScalarProfile(-8 * kDeg).AddSinusoid(1.0 * kDeg, 1.0 / T, 0.3);
   m.roll = ScalarProfile(-0.5 * kDeg);
   out.trajectory = MakeCameraTrajectory(m, PupilInBody(lens, 1000.0));
   out.focus_mm = PerFrame(c, [](double t, double T) {
