@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "cli/command.h"
+#include "datasets_synth/render.h"
 #include "datasets_synth/synth.h"
 
 namespace {
@@ -127,6 +128,22 @@ void Setup(CLI::App& app) {
     if (!shot.ok()) pt::cli::Fail("synth", shot.error(), 1);
     auto st = pt::synth::WriteSynthShot(args->output, shot.value(), progress);
     if (!st.ok()) pt::cli::Fail("synth", st.error(), 1);
+    if (args->images) {
+      if (shot->scene.surfaces().empty()) {
+        pt::cli::Fail("synth",
+                      "--images: scenario '" + options.scenario + "' has no scene to render", 2);
+      }
+      pt::synth::RenderOptions render;
+      render.seed = options.seed;
+      pt::synth::TextureSpec plain;  // texture 0: a plain surface (scene.h)
+      plain.kind = pt::synth::TextureKind::kFlat;
+      render.textures[pt::synth::kPlainTexture] = plain;
+      std::string why;
+      if (!render.Check(&why)) pt::cli::Fail("synth", "--images: " + why, 2);
+      auto rs =
+          pt::synth::RenderShotImages(shot.value(), shot->scene, render, args->output, progress);
+      if (!rs.ok()) pt::cli::Fail("synth", rs.error(), 1);
+    }
     if (!args->quiet) {
       const auto& s = shot.value();
       size_t polls = 0;

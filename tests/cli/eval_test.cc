@@ -1,0 +1,86 @@
+// `pupiltrack eval`: truth against itself moved by a known yaw and
+// translation is reported as exact, with JSON output; errors exit 1.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "core/csv.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CmdRun {
+  int code;
+  std::string out;
+};
+
+CmdRun RunCommand(const std::string& cmd) {
+  CmdRun r{0, ""};
+  FILE* f = popen((cmd + " 2>&1").c_str(), "r");
+  if (!f) return {-1, "popen failed"};
+  char buf[512];
+  while (fgets(buf, sizeof(buf), f)) r.out += buf;
+  const int status = pclose(f);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+const std::string kExe = std::string(PT_BINARY_DIR) + "/pupiltrack";
+
+TEST(CliEval, ReportsAKnownYawAndTranslation) {
+  const fs::path base = fs::path(PT_BINARY_DIR) / "test_scratch" / "cli_eval";
+  fs::remove_all(base);
+  const fs::path shot = base / "shot", solve = base / "solve";
+  ASSERT_EQ(
+      RunCommand(kExe + " synth --scenario dolly -q -o " + shot.string() + " --frames 24").code, 0);
+  fs::create_directories(solve);
+  // camera.csv = Rz(-psi) (truth - t): yaw psi = 30 deg, t = (1, 2, 0).
+  auto truth = pt::CsvTable::Read((shot / "truth" / "camera.csv").string(),
+                                  {"frame", "time_s", "tx", "ty", "tz", "qw", "qx", "qy", "qz"});
+  ASSERT_TRUE(truth.ok());
+  const double psi = 30.0 * M_PI / 180.0;
+  const Eigen::Matrix3d Rz = Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()).matrix();
+  const Eigen::Vector3d t(1, 2, 0);
+  std::ostringstream csv;
+  csv.precision(15);
+  csv << "frame,time_s,tx,ty,tz,qw,qx,qy,qz\n";
+  for (size_t r = 0; r < truth->rows(); ++r) {
+    const Eigen::Vector3d p(*truth->GetDouble(r, "tx"), *truth->GetDouble(r, "ty"),
+                            *truth->GetDouble(r, "tz"));
+    const Eigen::Quaterniond q(*truth->GetDouble(r, "qw"), *truth->GetDouble(r, "qx"),
+                               *truth->GetDouble(r, "qy"), *truth->GetDouble(r, "qz"));
+    const Eigen::Vector3d a = Rz.transpose() * (p - t);
+    const Eigen::Quaterniond qa(Rz.transpose() * q.toRotationMatrix());
+    csv << *truth->GetInt(r, "frame") << "," << *truth->GetDouble(r, "time_s") << "," << a.x()
+        << "," << a.y() << "," << a.z() << "," << qa.w() << "," << qa.x() << "," << qa.y() << ","
+        << qa.z() << "\n";
+  }
+  std::ofstream(solve / "camera.csv") << csv.str();
+  const fs::path json = base / "eval.json";
+  const CmdRun r =
+      RunCommand(kExe + " eval " + shot.string() + " " + solve.string() + " --tracks " +
+                 (shot / "tracks.csv").string() + " -o " + json.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("position RMSE"), std::string::npos) << r.out;
+  std::ifstream in(json);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_NEAR(j["alignment"]["yaw_deg"].get<double>(), 30.0, 1e-6);
+  EXPECT_LT(j["position_max_m"].get<double>(), 1e-8);
+  EXPECT_LT(j["rotation_rmse_deg"].get<double>(), 1e-6);
+  EXPECT_EQ(j["per_frame"].size(), 24u);
+  EXPECT_GT(j["tracks"]["n_observations"].get<int>(), 1000);
+  // Errors: no camera.csv.
+  const CmdRun bad = RunCommand(kExe + " eval " + shot.string() + " " + base.string());
+  EXPECT_EQ(bad.code, 1) << bad.out;
+  EXPECT_NE(bad.out.find("camera.csv"), std::string::npos) << bad.out;
+}
+
+}  // namespace
