@@ -12,34 +12,18 @@
 #include "imageio/image_io.h"
 #include "lensmodel/shading.h"
 #include "lensmodel/shot_lens.h"
+#include "tests/cli/cli_test_util.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kExe = std::string(PT_BINARY_DIR) + "/pupiltrack";
 const std::string kShot = std::string(PT_SHARED_DIR) + "/reference/sample_shots/handheld_48";
 
-std::string Scratch() {
-  const fs::path p = fs::path(PT_BINARY_DIR) / "test_scratch" / "cli_vignette";
-  fs::create_directories(p);
-  return p.string();
-}
+std::string Scratch() { return pt::cli_test::Scratch("cli_vignette"); }
 
-struct RunResult {
-  int code;
-  std::string output;  // stdout and stderr
-};
-
-RunResult Pupiltrack(const std::string& args) {
-  FILE* pipe = popen((kExe + " " + args + " 2>&1").c_str(), "r");
-  if (!pipe) return {-1, "popen failed"};
-  std::string out;
-  char buf[4096];
-  while (size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using pt::cli_test::Pupiltrack;
+using pt::cli_test::RunResult;
 
 TEST(CliVignette, WritesTheModelsMapForTheFrame) {
   const std::string out = Scratch() + "/v.exr";

@@ -1,0 +1,41 @@
+// Shared helpers of the CLI tests: run the built pupiltrack and capture what it
+// prints, and a scratch folder per test under the build directory.
+#pragma once
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+namespace pt::cli_test {
+
+inline const std::string& Exe() {
+  static const std::string exe = std::string(PT_BINARY_DIR) + "/pupiltrack";
+  return exe;
+}
+
+// PT_BINARY_DIR/test_scratch/<name>, created if missing.
+inline std::string Scratch(const std::string& name) {
+  const std::filesystem::path p = std::filesystem::path(PT_BINARY_DIR) / "test_scratch" / name;
+  std::filesystem::create_directories(p);
+  return p.string();
+}
+
+struct RunResult {
+  int code;            // exit code, -1 if it did not exit normally
+  std::string output;  // stdout and stderr
+};
+
+// Runs `pupiltrack ARGS` with stderr merged into stdout.
+inline RunResult Pupiltrack(const std::string& args) {
+  FILE* pipe = popen((Exe() + " " + args + " 2>&1").c_str(), "r");
+  if (!pipe) return {-1, "popen failed"};
+  std::string out;
+  char buf[4096];
+  while (size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+}  // namespace pt::cli_test
