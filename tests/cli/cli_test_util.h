@@ -27,9 +27,9 @@ struct RunResult {
   std::string output;  // stdout and stderr
 };
 
-// Runs `pupiltrack ARGS` with stderr merged into stdout.
-inline RunResult Pupiltrack(const std::string& args) {
-  FILE* pipe = popen((Exe() + " " + args + " 2>&1").c_str(), "r");
+// Runs a shell command with stderr merged into stdout.
+inline RunResult RunCommand(const std::string& cmd) {
+  FILE* pipe = popen((cmd + " 2>&1").c_str(), "r");
   if (!pipe) return {-1, "popen failed"};
   std::string out;
   char buf[4096];
@@ -37,5 +37,8 @@ inline RunResult Pupiltrack(const std::string& args) {
   const int status = pclose(pipe);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
+
+// Runs `pupiltrack ARGS` with stderr merged into stdout.
+inline RunResult Pupiltrack(const std::string& args) { return RunCommand(Exe() + " " + args); }
 
 }  // namespace pt::cli_test

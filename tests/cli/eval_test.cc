@@ -12,26 +12,14 @@
 #include <sstream>
 
 #include "core/csv.h"
+#include "tests/cli/cli_test_util.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct CmdRun {
-  int code;
-  std::string out;
-};
-
-CmdRun RunCommand(const std::string& cmd) {
-  CmdRun r{0, ""};
-  FILE* f = popen((cmd + " 2>&1").c_str(), "r");
-  if (!f) return {-1, "popen failed"};
-  char buf[512];
-  while (fgets(buf, sizeof(buf), f)) r.out += buf;
-  const int status = pclose(f);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using CmdRun = pt::cli_test::RunResult;
+using pt::cli_test::RunCommand;
 
 const std::string kExe = std::string(PT_BINARY_DIR) + "/pupiltrack";
 
@@ -68,8 +56,8 @@ TEST(CliEval, ReportsAKnownYawAndTranslation) {
   const CmdRun r =
       RunCommand(kExe + " eval " + shot.string() + " " + solve.string() + " --tracks " +
                  (shot / "tracks.csv").string() + " -o " + json.string());
-  ASSERT_EQ(r.code, 0) << r.out;
-  EXPECT_NE(r.out.find("position RMSE"), std::string::npos) << r.out;
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("position RMSE"), std::string::npos) << r.output;
   std::ifstream in(json);
   const nlohmann::json j = nlohmann::json::parse(in);
   EXPECT_NEAR(j["alignment"]["yaw_deg"].get<double>(), 30.0, 1e-6);
@@ -79,8 +67,8 @@ TEST(CliEval, ReportsAKnownYawAndTranslation) {
   EXPECT_GT(j["tracks"]["n_observations"].get<int>(), 1000);
   // Errors: no camera.csv.
   const CmdRun bad = RunCommand(kExe + " eval " + shot.string() + " " + base.string());
-  EXPECT_EQ(bad.code, 1) << bad.out;
-  EXPECT_NE(bad.out.find("camera.csv"), std::string::npos) << bad.out;
+  EXPECT_EQ(bad.code, 1) << bad.output;
+  EXPECT_NE(bad.output.find("camera.csv"), std::string::npos) << bad.output;
 }
 
 }  // namespace

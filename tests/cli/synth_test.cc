@@ -8,25 +8,14 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "tests/cli/cli_test_util.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct CmdRun {
-  int code;
-  std::string out;
-};
-
-CmdRun RunCommand(const std::string& cmd) {
-  CmdRun r{0, ""};
-  FILE* f = popen((cmd + " 2>&1").c_str(), "r");
-  if (!f) return {-1, "popen failed"};
-  char buf[512];
-  while (fgets(buf, sizeof(buf), f)) r.out += buf;
-  const int status = pclose(f);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using CmdRun = pt::cli_test::RunResult;
+using pt::cli_test::RunCommand;
 
 const std::string kExe = std::string(PT_BINARY_DIR) + "/pupiltrack";
 
@@ -35,12 +24,12 @@ TEST(CliSynth, HandheldPassesTheChecker) {
   fs::remove_all(dir);
   const CmdRun r =
       RunCommand(kExe + " synth --scenario handheld -o " + dir.string() + " --frames 24");
-  ASSERT_EQ(r.code, 0) << r.out;
-  EXPECT_NE(r.out.find("24 frames"), std::string::npos) << r.out;
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("24 frames"), std::string::npos) << r.output;
   const CmdRun c =
       RunCommand("python3 " + std::string(PT_SHARED_DIR) + "/tools/check_shot.py " + dir.string());
-  EXPECT_EQ(c.code, 0) << c.out;
-  EXPECT_NE(c.out.find(" 0 problem(s)"), std::string::npos) << c.out;
+  EXPECT_EQ(c.code, 0) << c.output;
+  EXPECT_NE(c.output.find(" 0 problem(s)"), std::string::npos) << c.output;
   EXPECT_TRUE(fs::exists(dir / "tracks.csv"));
   EXPECT_TRUE(fs::exists(dir / "truth" / "tracks_clean.csv"));
 }
@@ -50,7 +39,7 @@ TEST(CliSynth, NoiseAndOutlierOptionsReachParams) {
   fs::remove_all(dir);
   const CmdRun r = RunCommand(kExe + " synth --scenario dolly -q -o " + dir.string() +
                               " --frames 12 --noise-px 0.5 --outliers 0 --seed 4");
-  ASSERT_EQ(r.code, 0) << r.out;
+  ASSERT_EQ(r.code, 0) << r.output;
   std::ifstream in(dir / "truth" / "params.json");
   const nlohmann::json j = nlohmann::json::parse(in);
   EXPECT_EQ(j["tracks"]["sigma_px"], 0.5);
@@ -65,8 +54,8 @@ TEST(CliSynth, BadOptionsExit2) {
   EXPECT_NE(RunCommand(kExe + " synth --scenario dolly -o " + dir + " --outliers 2").code, 0);
   const CmdRun r =
       RunCommand(kExe + " synth --scenario cooke_example -q -o " + dir + " --frames 5 --images");
-  EXPECT_EQ(r.code, 2) << r.out;
-  EXPECT_NE(r.out.find("no scene"), std::string::npos) << r.out;
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("no scene"), std::string::npos) << r.output;
 }
 
 }  // namespace
