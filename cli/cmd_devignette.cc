@@ -8,8 +8,8 @@
 #include "cli/command.h"
 #include "imageio/flat_field.h"
 #include "imageio/image_io.h"
+#include "lensmodel/frame_vignetting.h"
 #include "lensmodel/shading.h"
-#include "lensmodel/shot_lens.h"
 
 namespace {
 
@@ -54,14 +54,8 @@ void Setup(CLI::App& app) {
     const char* kCmd = "devignette";
     auto out_format = pt::FormatFromExtension(args->output);
     if (!out_format.ok()) pt::cli::Fail(kCmd, out_format.error());
-    auto shading = pt::LoadShotShading(args->shot);
-    if (!shading.ok()) pt::cli::Fail(kCmd, shading.error());
-    auto shot = pt::ShotLens::Load(args->shot);
-    if (!shot.ok()) pt::cli::Fail(kCmd, shot.error());
-    auto row = shot->LensRowForFrame(args->frame);
-    if (!row.ok()) pt::cli::Fail(kCmd, row.error());
-    auto params = shot->ParamsAtFrame(args->frame);
-    if (!params.ok()) pt::cli::Fail(kCmd, params.error());
+    auto fv = pt::ComputeFrameVignetting(args->shot, args->frame, args->tstop, args->threads);
+    if (!fv.ok()) pt::cli::Fail(kCmd, fv.error());
     auto image = pt::ReadImage(args->input);
     if (!image.ok()) pt::cli::Fail(kCmd, image.error());
     const pt::ImageFormat in_format =
@@ -70,15 +64,14 @@ void Setup(CLI::App& app) {
       pt::cli::Fail(kCmd, args->output + ": output format must match the input (" + args->input +
                               " is " + (in_format == pt::ImageFormat::kExr ? "EXR" : "PNG") + ")");
     }
-    const pt::ShotManifest& m = shot->manifest();
+    const pt::ShotManifest& m = fv->manifest;
     if (image->width != m.width || image->height != m.height) {
       pt::cli::Fail(kCmd, args->input + ": image is " + std::to_string(image->width) + "x" +
                               std::to_string(image->height) + ", the shot (shot.json) is " +
                               std::to_string(m.width) + "x" + std::to_string(m.height));
     }
-    const double tstop = args->tstop > 0 ? args->tstop : row->tstop;
-    const pt::VignetteGrid grid{m.width, m.height, m.pixel_pitch_mm, params->cx_mm, params->cy_mm};
-    const std::vector<float> v = pt::VignettingMap(*shading, grid, tstop, args->threads);
+    const double tstop = fv->tstop;
+    const std::vector<float>& v = fv->v;
     pt::FlatFieldOptions options;
     options.min_v = args->min_v;
     auto stats = pt::ApplyFlatField(&image.value(), v, options);

@@ -7,8 +7,8 @@
 
 #include "cli/command.h"
 #include "imageio/image_io.h"
+#include "lensmodel/frame_vignetting.h"
 #include "lensmodel/shading.h"
-#include "lensmodel/shot_lens.h"
 
 namespace {
 
@@ -53,18 +53,11 @@ void Setup(CLI::App& app) {
     if (*format != pt::ImageFormat::kExr) {
       pt::cli::Fail(kCmd, args->output + ": the vignetting map is written as .exr (float)");
     }
-    auto shading = pt::LoadShotShading(args->shot);
-    if (!shading.ok()) pt::cli::Fail(kCmd, shading.error());
-    auto shot = pt::ShotLens::Load(args->shot);
-    if (!shot.ok()) pt::cli::Fail(kCmd, shot.error());
-    auto row = shot->LensRowForFrame(args->frame);
-    if (!row.ok()) pt::cli::Fail(kCmd, row.error());
-    auto params = shot->ParamsAtFrame(args->frame);
-    if (!params.ok()) pt::cli::Fail(kCmd, params.error());
-    const pt::ShotManifest& m = shot->manifest();
-    const double tstop = args->tstop > 0 ? args->tstop : row->tstop;
-    const pt::VignetteGrid grid{m.width, m.height, m.pixel_pitch_mm, params->cx_mm, params->cy_mm};
-    const std::vector<float> v = pt::VignettingMap(*shading, grid, tstop, args->threads);
+    auto fv = pt::ComputeFrameVignetting(args->shot, args->frame, args->tstop, args->threads);
+    if (!fv.ok()) pt::cli::Fail(kCmd, fv.error());
+    const pt::ShotManifest& m = fv->manifest;
+    const double tstop = fv->tstop;
+    const std::vector<float>& v = fv->v;
     pt::Image im = pt::Image::Make(m.width, m.height, 3, pt::PixelDepth::kF32);
     for (size_t p = 0; p < v.size(); ++p) {
       std::fill_n(im.f32.begin() + std::ptrdiff_t(3 * p), 3, v[p]);
@@ -74,10 +67,9 @@ void Setup(CLI::App& app) {
     const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
     std::cout << "wrote " << args->output << ": " << m.width << "x" << m.height
               << " float32 RGB vignetting map, frame " << args->frame << ", "
-              << pt::LensTypeName(shading->type()) << " lens, T" << tstop
-              << " (iris a = " << 1.0 / tstop << "), focus " << row->focus_mm
-              << " mm, lens centre (" << params->cx_mm << ", " << params->cy_mm
-              << ") mm from the image centre\n"
+              << pt::LensTypeName(fv->type) << " lens, T" << tstop << " (iris a = " << 1.0 / tstop
+              << "), focus " << fv->row.focus_mm << " mm, lens centre (" << fv->params.cx_mm << ", "
+              << fv->params.cy_mm << ") mm from the image centre\n"
               << "v: min " << *lo << ", max " << *hi << "\n";
   });
 }
