@@ -6,6 +6,7 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <set>
 #include <tuple>
 
 #include "imu/decode.h"
@@ -13,6 +14,7 @@
 #include "lensmodel/frame_vignetting.h"
 #include "lensmodel/shot_lens.h"
 #include "tracker/image_sequence.h"
+#include "tracker/plate.h"
 #include "tracker/tracker.h"
 
 namespace pt::tracker {
@@ -32,6 +34,14 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
 }  // namespace
 
 Status ReadMaskFile(const std::string& path, TrackOptions* options) {
+  if (path.find('%') != std::string::npos) {
+    if (!IsMaskPattern(path)) {
+      return Status::Fail(path + ": a per-frame mask pattern needs exactly one frame-number "
+                          "conversion (%d, %04d, ...; a literal '%' is written %%)");
+    }
+    options->mask_sequence = path;
+    return Status::Ok();
+  }
   if (EndsWith(path, ".png") || EndsWith(path, ".exr")) {
     options->mask_image = path;
     return Status::Ok();
@@ -130,29 +140,12 @@ Result<TrackingResult> TrackShot(const std::string& shot_dir, const TrackOptions
   }
 
   FeatureTracker tracker(man.width, man.height, options);
-  if (!options.mask_image.empty()) {
-    auto mask = ReadImage(options.mask_image);
-    if (!mask.ok()) return R::Fail(mask.error());
-    if (mask->width != man.width || mask->height != man.height) {
-      return R::Fail(options.mask_image + ": mask is " + std::to_string(mask->width) + "x" +
-                     std::to_string(mask->height) + ", the shot's frames are " +
-                     std::to_string(man.width) + "x" + std::to_string(man.height));
-    }
-    std::vector<uint8_t> allowed(mask->pixels(), 255);
-    const int colour = mask->channels >= 3 ? 3 : 1;
-    for (int y = 0; y < mask->height; ++y) {
-      for (int x = 0; x < mask->width; ++x) {
-        for (int c = 0; c < colour; ++c) {
-          if (mask->at(x, y, c) != 0) allowed[size_t(y) * size_t(man.width) + size_t(x)] = 0;
-        }
-      }
-    }
-    tracker.SetAllowedMask(allowed);
-  }
+  auto mask = TrackMask::Make(options, man.width, man.height);
+  if (!mask.ok()) return R::Fail(mask.error());
+  if (!mask->static_allowed().empty()) tracker.SetAllowedMask(mask->static_allowed());
+  PlateReader plate(shot_dir, &lens.value(), shading, options.threads);
+  std::set<long long> cut;  // tracks ended by a per-frame mask
 
-  // Inverse vignetting maps, cached by (T-stop, lens centre to 5 um).
-  std::map<std::tuple<double, long long, long long>, std::vector<float>> inv_maps;
-  std::optional<PixelDepth> depth;
   std::vector<float> grey;
   long long prev_frame = 0;
   int64_t prev_t_ns = 0;
@@ -172,28 +165,10 @@ Result<TrackingResult> TrackShot(const std::string& shot_dir, const TrackOptions
       ++done;
       continue;
     }
-    auto img = ReadGreyFrame(sf.path, man.width, man.height, depth ? &*depth : nullptr);
-    if (!img.ok()) return R::Fail(img.error());
-    if (!depth) depth = img->depth;
-    grey = std::move(img->pixels);
-    if (shading) {
-      const auto row = lens->LensRowForFrame(sf.frame);
-      const auto params = lens->ParamsAtFrame(sf.frame);
-      const auto key = std::make_tuple(row->tstop, std::llround(params->cx_mm * 200.0),
-                                       std::llround(params->cy_mm * 200.0));
-      auto it = inv_maps.find(key);
-      if (it == inv_maps.end()) {
-        if (inv_maps.size() > 16) inv_maps.clear();
-        auto fv = ComputeFrameVignetting(shot_dir, sf.frame, 0.0, options.threads);
-        if (!fv.ok()) return R::Fail(fv.error());
-        std::vector<float> inv(fv->v.size());
-        for (size_t i = 0; i < inv.size(); ++i) {
-          inv[i] = fv->v[i] > 0.05f ? 1.0f / fv->v[i] : 20.0f;
-        }
-        it = inv_maps.emplace(key, std::move(inv)).first;
-      }
-      for (size_t i = 0; i < grey.size(); ++i) grey[i] *= it->second[i];
-    }
+    const Status rs = plate.Read(sf, &grey);
+    if (!rs.ok()) return R::Fail(rs.error());
+    const Status ms = mask->SetFrame(sf.frame);
+    if (!ms.ok()) return R::Fail(ms.error());
     FrameGeometry geom;
     geom.camera = &camera.value();
     geom.T_B_C = camera->T_B_C();
@@ -208,7 +183,29 @@ Result<TrackingResult> TrackShot(const std::string& shot_dir, const TrackOptions
           PreintegrateTwoClock(imu->accel, imu->gyro, prev_t_ns, *t_ns, zero_bias, noise, false);
       geom.R_Bprev_B = pim.dR.matrix();
     }
+    const size_t first_new = result.observations.size();
     tracker.AddFrame(sf.frame, grey.data(), &geom, gap, &result.observations);
+    if (mask->has_sequence()) {
+      // A track that enters this frame's mask ends there: its observations
+      // from this frame on are dropped (the tracker, blind to the per-frame
+      // mask, may follow the actor).
+      size_t w = first_new;
+      for (size_t i = first_new; i < result.observations.size(); ++i) {
+        const TrackObservation& o = result.observations[i];
+        if (cut.count(o.track)) {
+          ++result.stats.mask_observations_dropped;
+          continue;
+        }
+        if (mask->Masked(o.u, o.v)) {
+          ++result.stats.mask_observations_dropped;
+          ++result.stats.mask_cuts;
+          cut.insert(o.track);
+          continue;
+        }
+        result.observations[w++] = o;
+      }
+      result.observations.resize(w);
+    }
     result.frames.push_back(tracker.last_frame_stats());
     have_prev_time = t_ns.has_value();
     if (t_ns) prev_t_ns = *t_ns;
@@ -216,8 +213,12 @@ Result<TrackingResult> TrackShot(const std::string& shot_dir, const TrackOptions
     ++done;
     if (progress) progress(done, int(seq->frames.size()));
   }
+  const long long mask_dropped = result.stats.mask_observations_dropped;
+  const long long mask_cuts = result.stats.mask_cuts;
   result.stats = tracker.Finish();
-  if (options.min_track_length > 1) {
+  result.stats.mask_observations_dropped = mask_dropped;
+  result.stats.mask_cuts = mask_cuts;
+  if (options.min_track_length > 1 || mask->has_sequence()) {
     std::map<long long, int> length;
     for (const auto& o : result.observations) ++length[o.track];
     std::vector<TrackObservation> kept;

@@ -95,6 +95,12 @@ struct TrackOptions {
   // rectangles.
   std::string mask_image;
   std::vector<MaskRect> mask_rects;
+  // Per-frame masks (moving actors): a printf pattern with one integer
+  // conversion replaced by the video frame number, e.g. "mask.%04d.png"
+  // (tracker/plate.h); every tracked frame needs its mask file. A track
+  // whose position falls inside its frame's mask ends there (no observation
+  // inside the mask is written, nothing after it under that id).
+  std::string mask_sequence;
   int threads = 2;
   // TrackShot leaves out tracks with fewer observations: a single
   // observation carries nothing for the solve, and a two-frame track's point
@@ -141,6 +147,10 @@ struct TrackingStats {
   // than min_track_length; the figures above count the tracks written.
   long long short_tracks_dropped = 0;
   long long short_observations_dropped = 0;
+  // Per-frame masks: tracks ended by entering their frame's mask, and the
+  // observations dropped from there on.
+  long long mask_observations_dropped = 0;
+  long long mask_cuts = 0;
 };
 
 // One frame's tracking (TrackingResult::frames; `pupiltrack track
@@ -184,7 +194,9 @@ Status WriteTracksCsv(const std::string& path, const std::vector<TrackObservatio
 
 // Reads a --mask FILE: an image (.png / .exr: non-zero = do not track) goes
 // to options->mask_image; a text file of rectangles, one "x0,y0,x1,y1" per
-// line (pixels; '#' comments) to mask_rects. Errors name the file and line.
+// line (pixels; '#' comments) to mask_rects; a per-frame image pattern (one
+// %d / %0Nd conversion, e.g. "mask.%04d.png") to mask_sequence (its files
+// are read per frame by TrackShot). Errors name the file and line.
 Status ReadMaskFile(const std::string& path, TrackOptions* options);
 
 // The geometry of one frame for prediction and verification.
