@@ -3,6 +3,8 @@
 #include "imu/preintegration.h"
 
 #include <algorithm>
+#include <atomic>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -117,17 +119,6 @@ PT_PREINT_INLINE void FoldLower(const Eigen::Matrix<double, N, 3>& C, const Vect
   }
 }
 
-// Sensitivity of the error to a live sample's noise, gyro (all 9 rows).
-struct GyroSlot {
-  Mat93 C = Mat93::Zero();
-  Vector3d var = Vector3d::Zero();
-};
-// Accel noise never reaches the rotation: rows [v, p] only.
-struct AccelSlot {
-  Mat63 C = Mat63::Zero();
-  Vector3d var = Vector3d::Zero();
-};
-
 // Time-offset derivatives from the bound inputs (file comment of the header).
 void FillTimeOffsetDerivatives(const Matrix3d& R, PreintegratedImu* out) {
   out->dtheta_dtd = out->gyro1 - R.transpose() * out->gyro0;
@@ -145,6 +136,317 @@ Vector3d InterpolateAt(const std::vector<ImuSample>& s, size_t n, int64_t t) {
   const double w = double(t - s[n].t_ns) / double(s[n + 1].t_ns - s[n].t_ns);
   return (1.0 - w) * s[n].value + w * s[n + 1].value;
 }
+
+// ---------------------------------------------------------------------------
+// Two-clock kernel (PreintegrateTwoClock's step loop) on plain double arrays.
+//
+// The same scheme and the same z-space bookkeeping as ImuPreintegrator::Step
+// plus the live-sample slots (see the header comment), written with GCC/Clang
+// vector extensions: a 3-vector is one 4-lane vector (x, y, z, 0) and a 3x3
+// block is three such columns. The body is compiled twice, for the baseline
+// ISA and (if the CPU has it, chosen at run time) for AVX2; both do the same
+// IEEE operations in the same order (no FMA contraction: AVX2 only, no
+// "fma" target), so both give bit-identical results. No Eigen inside: the
+// wrapper copies the window's samples into plain arrays and the z-space
+// result back into the ImuPreintegrator.
+//
+// Per step, with R = dR (start of step), phi = w dt, K = [phi]x,
+// S = phi phi^T, RK = R K, q = R phi, RA = R [a]x, c = {f2, f3, f4, g2, g3, g4}
+// (FlowCoefficients), the products with R are formed from the structure of
+// the local blocks instead of 3x3 products:
+//   R (al I + be K + ga S)   column j = al R_j + be RK_j + (ga phi_j) q
+//     E:    al = 1 - f2 u, be = 1 - f3 u, ga = f2        (R' = R E)
+//     Bphi: -dt (1 - f3 u), -dt f2, -dt f3               (= -dt R Gamma1)
+//     A2:   -dt^2 (1/2 - f4 u), -dt^2 f3, -dt^2 f4        (= -dt^2 R Gamma2)
+//   s R D = s [(R v) phi^T + fb q a^T + fb (phi.a) R - fa RA],
+//     v = 2 ga' (phi x a) + 2 gb (phi x (phi x a)) - 2 fb a:
+//     Bv = -dt^2 R D1 (ga', gb, fb, fa) = (g2, g3, f3, f2),
+//     Bp = -dt^3 R D2 (g3, g4, f4, f3)
+//   dv_inc = dt R (a + f2 phi x a + f3 phi x (phi x a))  (= dt R Gamma1 a)
+//   dp_inc = dt^2 R (a/2 + f3 phi x a + f4 phi x (phi x a))
+// and the z-space inputs G_g = [Bphi; Bv + [Dv]x Bphi; Bp - T Bv + [Dp - T Dv]x Bphi],
+// G_a = [Bphi; A2 - T Bphi] with the increments after the step.
+// Bias Jacobians: Z = sum over steps of G = sum over samples of their slot C
+// (the two interpolation weights of a step add up to one), so with the
+// covariance they are summed when a slot is folded.
+
+// GCC / Clang vector extensions.
+typedef double V4 __attribute__((vector_size(32)));
+typedef long long V4i __attribute__((vector_size(32)));
+#if defined(__clang__)
+#define PT_V4_PERM(a, i, j, k) __builtin_shufflevector((a), (a), i, j, k, 3)
+#else
+#define PT_V4_PERM(a, i, j, k) __builtin_shuffle((a), V4i{i, j, k, 3})
+#endif
+
+// One sensor's samples of the window (copied): times, raw values (4 doubles
+// per sample, lane 3 zero) and 1 / local spacing (0 where undefined).
+struct KernelStream {
+  const int64_t* t;
+  const double* v;
+  const double* inv_h;
+};
+struct KernelArgs {
+  KernelStream accel, gyro;
+  int64_t t0, t1;
+  double bias_a[4], bias_g[4];  // lane 3 zero
+  double var_a[4], var_g[4];    // density^2, lane 3 zero
+};
+// z-space result, column-major.
+struct KernelOut {
+  double R[12];   // columns of dR, 4 doubles each
+  double dv[4], dp[4];
+  double T;
+  double Zg[36];  // 4 lanes at 3 block + axis, blocks (phi, v, p), axis = noise axis
+  double Za[24];  // the same, blocks (v, p)
+  double P[72];   // 4 lanes at 3 kBlk[I][J] + column, lower blocks (I, J)
+  int steps;
+  int ia, ig;     // final bracket (left sample) of each sensor, local index
+};
+
+PT_PREINT_INLINE void Load4(V4& r, const double* p) { std::memcpy(&r, p, sizeof(V4)); }
+PT_PREINT_INLINE void Store4(double* p, const V4& r) { std::memcpy(p, &r, sizeof(V4)); }
+// r = x cross m, with x's permutations xp = x.yzx, xq = x.zxy precomputed.
+PT_PREINT_INLINE void CrossPre(V4& r, const V4& xp, const V4& xq, const V4& mp, const V4& mq) {
+  r = xp * mq - xq * mp;
+}
+
+// Index of the lower 3x3 block (I, J), I >= J, of the z covariance in KernelOut::P.
+constexpr int kBlk[3][3] = {{0, -1, -1}, {1, 3, -1}, {2, 4, 5}};
+
+// Fold a slot C (NB blocks of 3 columns, starting at block boff of the
+// 9-state) with per-axis variances var into P (lower blocks, diagonal blocks
+// in full) and into the bias Jacobian sum Z.
+template <int NB>
+PT_PREINT_INLINE void FoldSlot(const V4* C, const V4& var, int boff, V4* P, V4* Z) {
+  V4 sC[NB][3];
+  for (int b = 0; b < NB; ++b) {
+    for (int k = 0; k < 3; ++k) sC[b][k] = C[3 * b + k] * var[k];
+  }
+  for (int J = 0; J < NB; ++J) {
+    for (int I = J; I < NB; ++I) {
+      V4* blk = P + 3 * kBlk[I + boff][J + boff];
+      for (int c = 0; c < 3; ++c) {
+        blk[c] += C[3 * I] * sC[J][0][c] + C[3 * I + 1] * sC[J][1][c] + C[3 * I + 2] * sC[J][2][c];
+      }
+    }
+  }
+  for (int i = 0; i < 3 * NB; ++i) Z[i] += C[i];
+}
+
+template <bool Cov>
+PT_PREINT_INLINE void TwoClockKernelBody(const KernelArgs& in, KernelOut* out) {
+  const V4 zero = {0.0, 0.0, 0.0, 0.0};
+  V4 R[3] = {{1.0, 0.0, 0.0, 0.0}, {0.0, 1.0, 0.0, 0.0}, {0.0, 0.0, 1.0, 0.0}};
+  V4 dv = zero, dp = zero;
+  double T = 0.0;
+  V4 Zg[9], Za[6], P[18];
+  V4 gL[9], gR[9], aL[6], aR[6];
+  for (int i = 0; i < 9; ++i) Zg[i] = gL[i] = gR[i] = zero;
+  for (int i = 0; i < 6; ++i) Za[i] = aL[i] = aR[i] = zero;
+  for (int i = 0; i < 18; ++i) P[i] = zero;
+  V4 bias_a, bias_g, sig2_a, sig2_g;
+  Load4(bias_a, in.bias_a);
+  Load4(bias_g, in.bias_g);
+  Load4(sig2_a, in.var_a);
+  Load4(sig2_g, in.var_g);
+  const KernelStream& A = in.accel;
+  const KernelStream& G = in.gyro;
+  int ia = 0, ig = 0, steps = 0;
+  V4 var_aL = zero, var_aR = zero, var_gL = zero, var_gR = zero;
+  int64_t tau = in.t0;
+  const int64_t t1 = in.t1;
+  if (Cov && tau < t1) {
+    var_aL = sig2_a * A.inv_h[0];
+    var_aR = sig2_a * A.inv_h[1];
+    var_gL = sig2_g * G.inv_h[0];
+    var_gR = sig2_g * G.inv_h[1];
+  }
+  // Brackets: bounds, 1 / length (ns), left value (bias-corrected), difference.
+  int64_t a_lo = 0, a_hi = 0, g_lo = 0, g_hi = 0;
+  double a_inv = 0.0, g_inv = 0.0;
+  V4 a_l = zero, a_d = zero, g_l = zero, g_d = zero;
+  auto load_accel = [&]() {
+    a_lo = A.t[ia];
+    a_hi = A.t[ia + 1];
+    a_inv = 1.0 / double(a_hi - a_lo);
+    V4 v0, v1;
+    Load4(v0, A.v + 4 * ia);
+    Load4(v1, A.v + 4 * ia + 4);
+    a_l = v0 - bias_a;
+    a_d = v1 - v0;
+  };
+  auto load_gyro = [&]() {
+    g_lo = G.t[ig];
+    g_hi = G.t[ig + 1];
+    g_inv = 1.0 / double(g_hi - g_lo);
+    V4 v0, v1;
+    Load4(v0, G.v + 4 * ig);
+    Load4(v1, G.v + 4 * ig + 4);
+    g_l = v0 - bias_g;
+    g_d = v1 - v0;
+  };
+  if (tau < t1) {
+    load_accel();
+    load_gyro();
+  }
+  while (tau < t1) {
+    const int64_t end = std::min(std::min(a_hi, g_hi), t1);
+    // Weights of the right samples at the midpoint of the step [tau, end].
+    const double wa = 0.5 * double((tau - a_lo) + (end - a_lo)) * a_inv;
+    const double wg = 0.5 * double((tau - g_lo) + (end - g_lo)) * g_inv;
+    const V4 a = a_l + wa * a_d;
+    const V4 w = g_l + wg * g_d;
+    const double dt = NsToSeconds(end - tau);
+    const double dt2 = dt * dt, dt3 = dt2 * dt;
+    const V4 phi = w * dt;
+    const double p[3] = {phi[0], phi[1], phi[2]};
+    const double av[3] = {a[0], a[1], a[2]};
+    const double u = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
+    double c[6];
+    FlowCoefficientsFast(u, c);
+    // Local vectors: x = phi x a, y = phi x (phi x a), pa = phi.a.
+    const double x[3] = {p[1] * av[2] - p[2] * av[1], p[2] * av[0] - p[0] * av[2],
+                         p[0] * av[1] - p[1] * av[0]};
+    const double y[3] = {p[1] * x[2] - p[2] * x[1], p[2] * x[0] - p[0] * x[2],
+                         p[0] * x[1] - p[1] * x[0]};
+    const double pa = p[0] * av[0] + p[1] * av[1] + p[2] * av[2];
+    // Products with R (start of step).
+    const V4 RK[3] = {p[2] * R[1] - p[1] * R[2], p[0] * R[2] - p[2] * R[0],
+                      p[1] * R[0] - p[0] * R[1]};
+    const V4 RA[3] = {av[2] * R[1] - av[1] * R[2], av[0] * R[2] - av[2] * R[0],
+                      av[1] * R[0] - av[0] * R[1]};
+    const V4 q = p[0] * R[0] + p[1] * R[1] + p[2] * R[2];
+    const V4 Ra = av[0] * R[0] + av[1] * R[1] + av[2] * R[2];
+    const V4 Rx = x[0] * R[0] + x[1] * R[1] + x[2] * R[2];
+    const V4 Ry = y[0] * R[0] + y[1] * R[1] + y[2] * R[2];
+    // Bphi = -dt R Gamma1, A2 = -dt^2 R Gamma2, E (R' = R E).
+    V4 Bphi[3], A2[3], E[3];
+    {
+      const double b_al = -dt * (1.0 - c[1] * u), b_be = -dt * c[0], b_ga = -dt * c[1];
+      const double m_al = -dt2 * (0.5 - c[2] * u), m_be = -dt2 * c[1], m_ga = -dt2 * c[2];
+      const double e_al = 1.0 - c[0] * u, e_be = 1.0 - u * c[1], e_ga = c[0];
+      for (int j = 0; j < 3; ++j) {
+        Bphi[j] = b_al * R[j] + b_be * RK[j] + (b_ga * p[j]) * q;
+        A2[j] = m_al * R[j] + m_be * RK[j] + (m_ga * p[j]) * q;
+        E[j] = e_al * R[j] + e_be * RK[j] + (e_ga * p[j]) * q;
+      }
+    }
+    // Bv = -dt^2 R D1, Bp = -dt^3 R D2: column j =
+    // s [phi_j R v + (fb a_j) q + (fb pa) R_j - fa RA_j], R v = 2 s (ga' Rx + gb Ry - fb Ra).
+    V4 Bv[3], Bp[3];
+    {
+      const double s1 = -dt2, s2 = -dt3;
+      const V4 Rv1 = (2.0 * s1 * c[3]) * Rx + (2.0 * s1 * c[4]) * Ry - (2.0 * s1 * c[1]) * Ra;
+      const V4 Rv2 = (2.0 * s2 * c[4]) * Rx + (2.0 * s2 * c[5]) * Ry - (2.0 * s2 * c[2]) * Ra;
+      const double fb1 = s1 * c[1], fa1 = s1 * c[0], fb2 = s2 * c[2], fa2 = s2 * c[1];
+      for (int j = 0; j < 3; ++j) {
+        Bv[j] = p[j] * Rv1 + (fb1 * av[j]) * q + (fb1 * pa) * R[j] - fa1 * RA[j];
+        Bp[j] = p[j] * Rv2 + (fb2 * av[j]) * q + (fb2 * pa) * R[j] - fa2 * RA[j];
+      }
+    }
+    // Increments: dv_inc = dt R Gamma1 a, dp_inc = dt^2 R Gamma2 a.
+    const V4 dv_inc = dt * (Ra + c[0] * Rx + c[1] * Ry);
+    const V4 dp_inc = dt2 * (0.5 * Ra + c[1] * Rx + c[2] * Ry);
+    dp += dv * dt + dp_inc;
+    dv += dv_inc;
+    T += dt;
+    R[0] = E[0];
+    R[1] = E[1];
+    R[2] = E[2];
+    // z-space inputs with the increments after the step.
+    // dpv = dp - T dv, permuted lane-wise.
+    const V4 dv_p = PT_V4_PERM(dv, 1, 2, 0), dv_q = PT_V4_PERM(dv, 2, 0, 1);
+    const V4 dpv_p = PT_V4_PERM(dp, 1, 2, 0) - T * dv_p;
+    const V4 dpv_q = PT_V4_PERM(dp, 2, 0, 1) - T * dv_q;
+    V4 Gg[9], Ga[6];  // [block][noise axis]
+    for (int j = 0; j < 3; ++j) {
+      const V4 mp = PT_V4_PERM(Bphi[j], 1, 2, 0), mq = PT_V4_PERM(Bphi[j], 2, 0, 1);
+      V4 hv, hp;
+      CrossPre(hv, dv_p, dv_q, mp, mq);
+      CrossPre(hp, dpv_p, dpv_q, mp, mq);
+      Gg[j] = Bphi[j];
+      Gg[3 + j] = Bv[j] + hv;
+      Gg[6 + j] = Bp[j] - T * Bv[j] + hp;
+      Ga[j] = Bphi[j];
+      Ga[3 + j] = A2[j] - T * Bphi[j];
+    }
+    ++steps;
+    if (Cov) {
+      // Live samples: C += weight * G (in z no propagation is needed).
+      for (int i = 0; i < 9; ++i) {
+        const V4 wG = wg * Gg[i];
+        gL[i] += Gg[i] - wG;
+        gR[i] += wG;
+      }
+      for (int i = 0; i < 6; ++i) {
+        const V4 wA = wa * Ga[i];
+        aL[i] += Ga[i] - wA;
+        aR[i] += wA;
+      }
+    } else {
+      for (int i = 0; i < 9; ++i) Zg[i] += Gg[i];
+      for (int i = 0; i < 6; ++i) Za[i] += Ga[i];
+    }
+    tau = end;
+    if (tau >= t1) break;
+    if (tau == a_hi) {
+      ++ia;
+      if (Cov) {
+        FoldSlot<2>(aL, var_aL, 1, P, Za);
+        for (int i = 0; i < 6; ++i) {
+          aL[i] = aR[i];
+          aR[i] = zero;
+        }
+        var_aL = var_aR;
+        var_aR = sig2_a * A.inv_h[ia + 1];
+      }
+      load_accel();
+    }
+    if (tau == g_hi) {
+      ++ig;
+      if (Cov) {
+        FoldSlot<3>(gL, var_gL, 0, P, Zg);
+        for (int i = 0; i < 9; ++i) {
+          gL[i] = gR[i];
+          gR[i] = zero;
+        }
+        var_gL = var_gR;
+        var_gR = sig2_g * G.inv_h[ig + 1];
+      }
+      load_gyro();
+    }
+  }
+  if (Cov) {
+    // The bracket's samples.
+    FoldSlot<3>(gL, var_gL, 0, P, Zg);
+    FoldSlot<3>(gR, var_gR, 0, P, Zg);
+    FoldSlot<2>(aL, var_aL, 1, P, Za);
+    FoldSlot<2>(aR, var_aR, 1, P, Za);
+  }
+  for (int j = 0; j < 3; ++j) Store4(out->R + 4 * j, R[j]);
+  Store4(out->dv, dv);
+  Store4(out->dp, dp);
+  out->T = T;
+  for (int i = 0; i < 9; ++i) Store4(out->Zg + 4 * i, Zg[i]);
+  for (int i = 0; i < 6; ++i) Store4(out->Za + 4 * i, Za[i]);
+  for (int i = 0; i < 18; ++i) Store4(out->P + 4 * i, P[i]);
+  out->steps = steps;
+  out->ia = ia;
+  out->ig = ig;
+}
+
+template <bool Cov>
+void TwoClockKernelPortable(const KernelArgs& in, KernelOut* out) {
+  TwoClockKernelBody<Cov>(in, out);
+}
+#if defined(__x86_64__) || defined(__i386__)
+#define PT_PREINT_HAVE_AVX2_KERNEL 1
+template <bool Cov>
+__attribute__((target("avx2"))) void TwoClockKernelAvx2(const KernelArgs& in, KernelOut* out) {
+  TwoClockKernelBody<Cov>(in, out);
+}
+#endif
 
 }  // namespace
 
@@ -365,7 +667,78 @@ PT_PREINT_FLATTEN void ImuPreintegrator::GetInto(bool with_cov, bool fill_td, Pr
   out.num_steps = num_steps_;
 }
 
-PT_PREINT_FLATTEN PreintegratedImu PreintegrateTwoClockImpl(const std::vector<ImuSample>& accel,
+namespace {
+
+// Kernel selection: 0 = by CPU, 1 = portable (test hook).
+std::atomic<int> g_kernel_choice{0};
+
+bool CpuHasAvx2() {
+#if defined(PT_PREINT_HAVE_AVX2_KERNEL)
+  static const bool has = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") != 0;
+  }();
+  return has;
+#else
+  return false;
+#endif
+}
+
+// The window's samples of one sensor in plain arrays for the kernel.
+struct WindowSamples {
+  std::vector<int64_t> t;
+  std::vector<double> v;      // 4 per sample, lane 3 zero
+  std::vector<double> inv_h;  // 1 / SampleSpacing, 0 where undefined
+};
+
+// Copies samples n0, n0 + 1, ... up to the first one at or after t1 (t1 >
+// s[n0].t_ns; bracketing checked by the caller), checking that the times
+// increase. Returns the number copied.
+size_t CopyWindow(const std::vector<ImuSample>& s, size_t n0, int64_t t1, const char* name,
+                  bool with_spacing, WindowSamples* w) {
+  size_t m = n0;
+  while (true) {
+    CheckIncreasing(s, m, name);
+    if (s[m + 1].t_ns >= t1) break;
+    ++m;
+  }
+  const size_t count = m + 2 - n0;
+  if (w->t.size() < count) {
+    w->t.resize(count);
+    w->v.resize(4 * count);
+    w->inv_h.resize(count);
+  }
+  for (size_t i = 0; i < count; ++i) {
+    const ImuSample& x = s[n0 + i];
+    w->t[i] = x.t_ns;
+    double* v = w->v.data() + 4 * i;
+    v[0] = x.value[0];
+    v[1] = x.value[1];
+    v[2] = x.value[2];
+    v[3] = 0.0;
+    if (with_spacing) {
+      const double h = SampleSpacing(s, n0 + i);
+      w->inv_h[i] = h > 0.0 ? 1.0 / h : 0.0;
+    }
+  }
+  return count;
+}
+
+void Store3(const Vector3d& x, double* out) {
+  out[0] = x[0];
+  out[1] = x[1];
+  out[2] = x[2];
+  out[3] = 0.0;
+}
+
+}  // namespace
+
+namespace internal {
+void ForcePortablePreintegrationKernel(bool force) { g_kernel_choice = force ? 1 : 0; }
+bool PreintegrationAvx2KernelAvailable() { return CpuHasAvx2(); }
+}  // namespace internal
+
+PreintegratedImu PreintegrateTwoClockImpl(const std::vector<ImuSample>& accel,
                                           const std::vector<ImuSample>& gyro, int64_t t0_ns,
                                           int64_t t1_ns, const ImuBias& bias_lin,
                                           const ImuNoiseParams& noise, bool compute_covariance) {
@@ -376,106 +749,72 @@ PT_PREINT_FLATTEN PreintegratedImu PreintegrateTwoClockImpl(const std::vector<Im
   CheckStream(accel, "accel", t0_ns, t1_ns);
   CheckStream(gyro, "gyro", t0_ns, t1_ns);
   ImuPreintegrator pre(bias_lin, noise, StepScheme::kExact);
-  size_t ia = LastAtOrBefore(accel, t0_ns);
-  size_t ig = LastAtOrBefore(gyro, t0_ns);
-  const size_t ia0 = ia, ig0 = ig;
-  const Vector3d var_density_a = noise.accel_noise_density.array().square();
-  const Vector3d var_density_g = noise.gyro_noise_density.array().square();
-  // Live samples: the left and right sample of each sensor's bracket. When a
-  // sample leaves, the right slot becomes the left one and the new right
-  // slot is "fresh": its first contribution assigns instead of adding.
-  GyroSlot gL, gR;
-  AccelSlot aL, aR;
-  bool g_fresh = false, a_fresh = false;
-  if (compute_covariance && t1_ns > t0_ns) {
-    gL.var = SampleVariance(var_density_g, gyro, ig);
-    gR.var = SampleVariance(var_density_g, gyro, ig + 1);
-    aL.var = SampleVariance(var_density_a, accel, ia);
-    aR.var = SampleVariance(var_density_a, accel, ia + 1);
-  }
-  ImuPreintegrator::StepLin lin;
-  int64_t tau = t0_ns;
-  // Per bracket: its bounds, 1 / length (ns) and the bias-corrected end values.
-  int64_t a_lo = 0, a_hi = 0, g_lo = 0, g_hi = 0;
-  double a_inv = 0.0, g_inv = 0.0;
-  Vector3d a_l, a_d, g_l, g_d;  // value(w) = left + w (right - left)
-  auto load_accel = [&]() {
-    CheckIncreasing(accel, ia, "accel");
-    a_lo = accel[ia].t_ns;
-    a_hi = accel[ia + 1].t_ns;
-    a_inv = 1.0 / double(a_hi - a_lo);
-    a_l = accel[ia].value - bias_lin.accel;
-    a_d = accel[ia + 1].value - accel[ia].value;
-  };
-  auto load_gyro = [&]() {
-    CheckIncreasing(gyro, ig, "gyro");
-    g_lo = gyro[ig].t_ns;
-    g_hi = gyro[ig + 1].t_ns;
-    g_inv = 1.0 / double(g_hi - g_lo);
-    g_l = gyro[ig].value - bias_lin.gyro;
-    g_d = gyro[ig + 1].value - gyro[ig].value;
-  };
-  if (tau < t1_ns) {
-    load_accel();
-    load_gyro();
-  }
-  while (tau < t1_ns) {
-    const int64_t end = std::min(std::min(a_hi, g_hi), t1_ns);
-    // Weights of the right samples at the midpoint of the step [tau, end].
-    const double wa = 0.5 * double((tau - a_lo) + (end - a_lo)) * a_inv;
-    const double wg = 0.5 * double((tau - g_lo) + (end - g_lo)) * g_inv;
-    const Vector3d a = a_l + wa * a_d;
-    const Vector3d w = g_l + wg * g_d;
-    const double dt = NsToSeconds(end - tau);
-    pre.Step<true>(a, w, dt, &lin);
+  const size_t ia0 = LastAtOrBefore(accel, t0_ns);
+  const size_t ig0 = LastAtOrBefore(gyro, t0_ns);
+  size_t ia = ia0, ig = ig0;
+  if (t1_ns > t0_ns) {
+    thread_local WindowSamples wa, wg;
+    CopyWindow(accel, ia0, t1_ns, "accel", compute_covariance, &wa);
+    CopyWindow(gyro, ig0, t1_ns, "gyro", compute_covariance, &wg);
+    KernelArgs args;
+    args.accel = {wa.t.data(), wa.v.data(), wa.inv_h.data()};
+    args.gyro = {wg.t.data(), wg.v.data(), wg.inv_h.data()};
+    args.t0 = t0_ns;
+    args.t1 = t1_ns;
+    Store3(bias_lin.accel, args.bias_a);
+    Store3(bias_lin.gyro, args.bias_g);
+    Store3(noise.accel_noise_density.array().square(), args.var_a);
+    Store3(noise.gyro_noise_density.array().square(), args.var_g);
+    KernelOut k;
+#if defined(PT_PREINT_HAVE_AVX2_KERNEL)
+    const bool avx2 = g_kernel_choice.load(std::memory_order_relaxed) == 0 && CpuHasAvx2();
+#else
+    const bool avx2 = false;
+#endif
     if (compute_covariance) {
-      // Live samples: C += weight * G (in z no propagation is needed).
-      const Mat93 wG = wg * lin.G_g;
-      gL.C += lin.G_g - wG;
-      if (g_fresh) {
-        gR.C = wG;
-      } else {
-        gR.C += wG;
-      }
-      const Mat63 wA = wa * lin.G_a;
-      aL.C += lin.G_a - wA;
-      if (a_fresh) {
-        aR.C = wA;
-      } else {
-        aR.C += wA;
-      }
-      g_fresh = a_fresh = false;
+#if defined(PT_PREINT_HAVE_AVX2_KERNEL)
+      if (avx2) TwoClockKernelAvx2<true>(args, &k); else
+#endif
+      TwoClockKernelPortable<true>(args, &k);
+    } else {
+#if defined(PT_PREINT_HAVE_AVX2_KERNEL)
+      if (avx2) TwoClockKernelAvx2<false>(args, &k); else
+#endif
+      TwoClockKernelPortable<false>(args, &k);
     }
-    tau = end;
-    if (tau >= t1_ns) break;
-    if (tau == a_hi) {
-      ++ia;
-      if (compute_covariance) {
-        FoldLower<6>(aL.C, aL.var, 3, &pre.Pz_);
-        aL = aR;
-        aR.var = SampleVariance(var_density_a, accel, ia + 1);
-        a_fresh = true;
-      }
-      load_accel();
+    (void)avx2;
+    ia = ia0 + size_t(k.ia);
+    ig = ig0 + size_t(k.ig);
+    for (int j = 0; j < 3; ++j) {
+      for (int r = 0; r < 3; ++r) pre.dR_(r, j) = k.R[4 * j + r];
     }
-    if (tau == g_hi) {
-      ++ig;
-      if (compute_covariance) {
-        FoldLower<9>(gL.C, gL.var, 0, &pre.Pz_);
-        gL = gR;
-        gR.var = SampleVariance(var_density_g, gyro, ig + 1);
-        g_fresh = true;
-      }
-      load_gyro();
+    for (int r = 0; r < 3; ++r) {
+      pre.dv_[r] = k.dv[r];
+      pre.dp_[r] = k.dp[r];
     }
+    pre.dt_sum_ = k.T;
+    for (int b = 0; b < 3; ++b) {
+      for (int ax = 0; ax < 3; ++ax) {
+        for (int r = 0; r < 3; ++r) {
+          pre.Z_g_(3 * b + r, ax) = k.Zg[4 * (3 * b + ax) + r];
+          if (b < 2) pre.Z_a_(3 * b + r, ax) = k.Za[4 * (3 * b + ax) + r];
+        }
+      }
+    }
+    if (compute_covariance) {
+      for (int I = 0; I < 3; ++I) {
+        for (int J = 0; J <= I; ++J) {
+          const double* blk = k.P + 4 * 3 * kBlk[I][J];
+          for (int c = 0; c < 3; ++c) {
+            for (int r = 0; r < 3; ++r) pre.Pz_(3 * I + r, 3 * J + c) = blk[4 * c + r];
+          }
+        }
+      }
+    }
+    pre.num_steps_ = k.steps;
   }
   PreintegratedImu out;
   if (compute_covariance) {
-    // The bracket's samples (the loop ends after a step: no slot is fresh).
-    FoldLower<9>(gL.C, gL.var, 0, &pre.Pz_);
-    FoldLower<9>(gR.C, gR.var, 0, &pre.Pz_);
-    FoldLower<6>(aL.C, aL.var, 3, &pre.Pz_);
-    FoldLower<6>(aR.C, aR.var, 3, &pre.Pz_);
     // Position noise injected per step has G = [0; 0; I] in z: iv * sum dt.
     pre.Pz_.block<3, 3>(6, 6).diagonal().array() += noise.integration_variance * pre.dt_sum_;
   }

@@ -190,6 +190,14 @@ PreintegratedImu PreintegrateTwoClock(const std::vector<ImuSample>& accel,
                                       int64_t t1_ns, const ImuBias& bias_lin,
                                       const ImuNoiseParams& noise, bool compute_covariance = true);
 
+namespace internal {
+// Test hooks for the two-clock kernel (see preintegration.cc): the AVX2 build
+// of the kernel is used when the CPU has AVX2 unless the portable one is
+// forced. Both give bit-identical results.
+void ForcePortablePreintegrationKernel(bool force);
+bool PreintegrationAvx2KernelAvailable();
+}  // namespace internal
+
 // True if both sensors bracket [t0_ns, t1_ns] (the precondition above).
 bool CoversWindow(const std::vector<ImuSample>& accel, const std::vector<ImuSample>& gyro,
                   int64_t t0_ns, int64_t t1_ns);
