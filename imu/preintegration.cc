@@ -191,17 +191,17 @@ struct KernelArgs {
   int64_t t0, t1;
   double bias_a[4], bias_g[4];  // lane 3 zero
   double var_a[4], var_g[4];    // density^2, lane 3 zero
+  double integration_variance;
 };
-// z-space result, column-major.
+// The window's result (3x3 blocks as 3 columns of 4 lanes, lane 3 unused).
 struct KernelOut {
-  double R[12];   // columns of dR, 4 doubles each
+  double R[12];  // dR
   double dv[4], dp[4];
-  double T;
-  double Zg[36];  // 4 lanes at 3 block + axis, blocks (phi, v, p), axis = noise axis
-  double Za[24];  // the same, blocks (v, p)
-  double P[72];   // 4 lanes at 3 kBlk[I][J] + column, lower blocks (I, J)
+  double T;       // sum of the step lengths, s
+  double J[5][12];  // dR_dbg, dv_dba, dv_dbg, dp_dba, dp_dbg
+  double cov[81];   // [dtheta, dv, dp], column-major (only if Cov)
   int steps;
-  int ia, ig;     // final bracket (left sample) of each sensor, local index
+  int ia, ig;  // final bracket (left sample) of each sensor, local index
 };
 
 PT_PREINT_INLINE void Load4(V4& r, const double* p) { std::memcpy(&r, p, sizeof(V4)); }
@@ -211,27 +211,72 @@ PT_PREINT_INLINE void CrossPre(V4& r, const V4& xp, const V4& xq, const V4& mp, 
   r = xp * mq - xq * mp;
 }
 
+// 3x3 blocks as 3 columns: out = M N, out = [x]x M, out = M [x]x, out = M^T.
+PT_PREINT_INLINE void Mul33(V4* out, const V4* M, const V4* N) {
+  for (int c = 0; c < 3; ++c) out[c] = M[0] * N[c][0] + M[1] * N[c][1] + M[2] * N[c][2];
+}
+PT_PREINT_INLINE void HatMul(V4* out, const V4& x, const V4* M) {
+  const V4 xp = PT_V4_PERM(x, 1, 2, 0), xq = PT_V4_PERM(x, 2, 0, 1);
+  for (int c = 0; c < 3; ++c) {
+    CrossPre(out[c], xp, xq, PT_V4_PERM(M[c], 1, 2, 0), PT_V4_PERM(M[c], 2, 0, 1));
+  }
+}
+PT_PREINT_INLINE void MulHat(V4* out, const V4* M, const V4& x) {
+  out[0] = x[2] * M[1] - x[1] * M[2];
+  out[1] = x[0] * M[2] - x[2] * M[0];
+  out[2] = x[1] * M[0] - x[0] * M[1];
+}
+PT_PREINT_INLINE void Transpose33(V4* out, const V4* M) {
+  for (int c = 0; c < 3; ++c) out[c] = V4{M[0][c], M[1][c], M[2][c], 0.0};
+}
+PT_PREINT_INLINE void Store33(double* out, const V4* M) {
+  for (int c = 0; c < 3; ++c) Store4(out + 4 * c, M[c]);
+}
+// Block (I, J) of a column-major 9x9 from 3 columns.
+PT_PREINT_INLINE void Put9(double* cov, int I, int J, const V4* M) {
+  for (int c = 0; c < 3; ++c) {
+    double* col = cov + 9 * (3 * J + c) + 3 * I;
+    col[0] = M[c][0];
+    col[1] = M[c][1];
+    col[2] = M[c][2];
+  }
+}
+
 // Index of the lower 3x3 block (I, J), I >= J, of the z covariance in KernelOut::P.
 constexpr int kBlk[3][3] = {{0, -1, -1}, {1, 3, -1}, {2, 4, 5}};
 
-// Fold a slot C (NB blocks of 3 columns, starting at block boff of the
-// 9-state) with per-axis variances var into P (lower blocks, diagonal blocks
-// in full) and into the bias Jacobian sum Z.
-template <int NB>
-PT_PREINT_INLINE void FoldSlot(const V4* C, const V4& var, int boff, V4* P, V4* Z) {
-  V4 sC[NB][3];
-  for (int b = 0; b < NB; ++b) {
-    for (int k = 0; k < 3; ++k) sC[b][k] = C[3 * b + k] * var[k];
+// P block += C_I diag(var) C_J^T, sc[k] = var_k C_J[:, k] (4 doubles each):
+// column c += sum_k C_I[k] sc[k][c].
+PT_PREINT_INLINE void FoldBlock(V4* blk, const V4* CI, const double (*sc)[4]) {
+  for (int c = 0; c < 3; ++c) blk[c] += CI[0] * sc[0][c] + CI[1] * sc[1][c] + CI[2] * sc[2][c];
+}
+
+// Fold a slot C (3 blocks phi, v, p for gyro; 2 blocks v, p for accel, each
+// 3 columns = noise axes) with per-axis variances var into the lower blocks
+// of the z covariance P (diagonal blocks in full) and into the bias
+// Jacobian sum Z.
+PT_PREINT_INLINE void FoldGyro(const V4* C, const V4& var, V4* P, V4* Z) {
+  alignas(32) double sc[3][3][4];
+  for (int b = 0; b < 3; ++b) {
+    for (int k = 0; k < 3; ++k) Store4(sc[b][k], C[3 * b + k] * var[k]);
   }
-  for (int J = 0; J < NB; ++J) {
-    for (int I = J; I < NB; ++I) {
-      V4* blk = P + 3 * kBlk[I + boff][J + boff];
-      for (int c = 0; c < 3; ++c) {
-        blk[c] += C[3 * I] * sC[J][0][c] + C[3 * I + 1] * sC[J][1][c] + C[3 * I + 2] * sC[J][2][c];
-      }
-    }
+  FoldBlock(P + 3 * kBlk[0][0], C, sc[0]);
+  FoldBlock(P + 3 * kBlk[1][0], C + 3, sc[0]);
+  FoldBlock(P + 3 * kBlk[2][0], C + 6, sc[0]);
+  FoldBlock(P + 3 * kBlk[1][1], C + 3, sc[1]);
+  FoldBlock(P + 3 * kBlk[2][1], C + 6, sc[1]);
+  FoldBlock(P + 3 * kBlk[2][2], C + 6, sc[2]);
+  for (int i = 0; i < 9; ++i) Z[i] += C[i];
+}
+PT_PREINT_INLINE void FoldAccel(const V4* C, const V4& var, V4* P, V4* Z) {
+  alignas(32) double sc[2][3][4];
+  for (int b = 0; b < 2; ++b) {
+    for (int k = 0; k < 3; ++k) Store4(sc[b][k], C[3 * b + k] * var[k]);
   }
-  for (int i = 0; i < 3 * NB; ++i) Z[i] += C[i];
+  FoldBlock(P + 3 * kBlk[1][1], C, sc[0]);
+  FoldBlock(P + 3 * kBlk[2][1], C + 3, sc[0]);
+  FoldBlock(P + 3 * kBlk[2][2], C + 3, sc[1]);
+  for (int i = 0; i < 6; ++i) Z[i] += C[i];
 }
 
 template <bool Cov>
@@ -393,7 +438,7 @@ PT_PREINT_INLINE void TwoClockKernelBody(const KernelArgs& in, KernelOut* out) {
     if (tau == a_hi) {
       ++ia;
       if (Cov) {
-        FoldSlot<2>(aL, var_aL, 1, P, Za);
+        FoldAccel(aL, var_aL, P, Za);
         for (int i = 0; i < 6; ++i) {
           aL[i] = aR[i];
           aR[i] = zero;
@@ -406,7 +451,7 @@ PT_PREINT_INLINE void TwoClockKernelBody(const KernelArgs& in, KernelOut* out) {
     if (tau == g_hi) {
       ++ig;
       if (Cov) {
-        FoldSlot<3>(gL, var_gL, 0, P, Zg);
+        FoldGyro(gL, var_gL, P, Zg);
         for (int i = 0; i < 9; ++i) {
           gL[i] = gR[i];
           gR[i] = zero;
@@ -419,18 +464,92 @@ PT_PREINT_INLINE void TwoClockKernelBody(const KernelArgs& in, KernelOut* out) {
   }
   if (Cov) {
     // The bracket's samples.
-    FoldSlot<3>(gL, var_gL, 0, P, Zg);
-    FoldSlot<3>(gR, var_gR, 0, P, Zg);
-    FoldSlot<2>(aL, var_aL, 1, P, Za);
-    FoldSlot<2>(aR, var_aR, 1, P, Za);
+    FoldGyro(gL, var_gL, P, Zg);
+    FoldGyro(gR, var_gR, P, Zg);
+    FoldAccel(aL, var_aL, P, Za);
+    FoldAccel(aR, var_aR, P, Za);
   }
-  for (int j = 0; j < 3; ++j) Store4(out->R + 4 * j, R[j]);
+  // Map z to x = [theta, v, p] (as ImuPreintegrator::GetInto): with
+  // M = [[Rt, 0, 0], [-Kv, I, 0], [-Kp, T I, I]] (Kv = [dv]x, Kp = [dp]x),
+  // J = M Z and cov = M Pz M^T block by block.
+  V4 Rt[3];
+  Transpose33(Rt, R);
+  {
+    V4 X[3], H[3];
+    Mul33(X, Rt, Zg);
+    Store33(out->J[0], X);  // dR_dbg
+    Store33(out->J[1], Za);  // dv_dba
+    HatMul(H, dv, Zg);
+    for (int c = 0; c < 3; ++c) X[c] = Zg[3 + c] - H[c];
+    Store33(out->J[2], X);  // dv_dbg
+    for (int c = 0; c < 3; ++c) X[c] = Za[3 + c] + T * Za[c];
+    Store33(out->J[3], X);  // dp_dba
+    HatMul(H, dp, Zg);
+    for (int c = 0; c < 3; ++c) X[c] = Zg[6 + c] + T * Zg[3 + c] - H[c];
+    Store33(out->J[4], X);  // dp_dbg
+  }
+  if (Cov) {
+    // Position noise injected per step has G = [0; 0; I] in z: iv * sum dt.
+    for (int c = 0; c < 3; ++c) P[3 * kBlk[2][2] + c][c] += in.integration_variance * T;
+    const V4* P00 = P + 3 * kBlk[0][0];
+    const V4* P10 = P + 3 * kBlk[1][0];
+    const V4* P20 = P + 3 * kBlk[2][0];
+    const V4* P11 = P + 3 * kBlk[1][1];
+    const V4* P21 = P + 3 * kBlk[2][1];
+    const V4* P22 = P + 3 * kBlk[2][2];
+    V4 P01[3], P02[3], P12[3];
+    Transpose33(P01, P10);
+    Transpose33(P02, P20);
+    Transpose33(P12, P21);
+    //   W = M Pz:  W00 = Rt P00, W10 = P10 - Kv P00, W11 = P11 - Kv P01,
+    //              W20 = P20 + T P10 - Kp P00, W21 = P21 + T P11 - Kp P01,
+    //              W22 = P22 + T P12 - Kp P02;
+    //   cov = W M^T: c00 = W00 dR, c10 = W10 dR, c20 = W20 dR,
+    //              c11 = W11 + W10 Kv, c21 = W21 + W20 Kv, c22 = W22 + T W21 + W20 Kp.
+    V4 W00[3], W10[3], W11[3], W20[3], W21[3], W22[3], H[3];
+    Mul33(W00, Rt, P00);
+    HatMul(H, dv, P00);
+    for (int c = 0; c < 3; ++c) W10[c] = P10[c] - H[c];
+    HatMul(H, dv, P01);
+    for (int c = 0; c < 3; ++c) W11[c] = P11[c] - H[c];
+    HatMul(H, dp, P00);
+    for (int c = 0; c < 3; ++c) W20[c] = P20[c] + T * P10[c] - H[c];
+    HatMul(H, dp, P01);
+    for (int c = 0; c < 3; ++c) W21[c] = P21[c] + T * P11[c] - H[c];
+    HatMul(H, dp, P02);
+    for (int c = 0; c < 3; ++c) W22[c] = P22[c] + T * P12[c] - H[c];
+    V4 C00[3], C10[3], C20[3], C11[3], C21[3], C22[3], Tr[3];
+    Mul33(C00, W00, R);
+    Mul33(C10, W10, R);
+    Mul33(C20, W20, R);
+    MulHat(H, W10, dv);
+    for (int c = 0; c < 3; ++c) C11[c] = W11[c] + H[c];
+    MulHat(H, W20, dv);
+    for (int c = 0; c < 3; ++c) C21[c] = W21[c] + H[c];
+    MulHat(H, W20, dp);
+    for (int c = 0; c < 3; ++c) C22[c] = W22[c] + T * W21[c] + H[c];
+    // Lower blocks, their mirror, and the diagonal blocks made exactly symmetric.
+    double* cov = out->cov;
+    Put9(cov, 1, 0, C10);
+    Put9(cov, 2, 0, C20);
+    Put9(cov, 2, 1, C21);
+    Transpose33(Tr, C10);
+    Put9(cov, 0, 1, Tr);
+    Transpose33(Tr, C20);
+    Put9(cov, 0, 2, Tr);
+    Transpose33(Tr, C21);
+    Put9(cov, 1, 2, Tr);
+    V4* diag[3] = {C00, C11, C22};
+    for (int b = 0; b < 3; ++b) {
+      Transpose33(Tr, diag[b]);
+      for (int c = 0; c < 3; ++c) Tr[c] = 0.5 * (diag[b][c] + Tr[c]);
+      Put9(cov, b, b, Tr);
+    }
+  }
+  Store33(out->R, R);
   Store4(out->dv, dv);
   Store4(out->dp, dp);
   out->T = T;
-  for (int i = 0; i < 9; ++i) Store4(out->Zg + 4 * i, Zg[i]);
-  for (int i = 0; i < 6; ++i) Store4(out->Za + 4 * i, Za[i]);
-  for (int i = 0; i < 18; ++i) Store4(out->P + 4 * i, P[i]);
   out->steps = steps;
   out->ia = ia;
   out->ig = ig;
@@ -748,77 +867,68 @@ PreintegratedImu PreintegrateTwoClockImpl(const std::vector<ImuSample>& accel,
   }
   CheckStream(accel, "accel", t0_ns, t1_ns);
   CheckStream(gyro, "gyro", t0_ns, t1_ns);
-  ImuPreintegrator pre(bias_lin, noise, StepScheme::kExact);
+  // The preintegrator's preconditions (same messages).
+  noise.CheckOrThrow("ImuPreintegrator");
+  if (!bias_lin.accel.allFinite() || !bias_lin.gyro.allFinite()) {
+    throw std::invalid_argument("ImuPreintegrator: non-finite bias");
+  }
   const size_t ia0 = LastAtOrBefore(accel, t0_ns);
   const size_t ig0 = LastAtOrBefore(gyro, t0_ns);
-  size_t ia = ia0, ig = ig0;
+  KernelArgs args;
+  args.accel = {nullptr, nullptr, nullptr};
+  args.gyro = {nullptr, nullptr, nullptr};
   if (t1_ns > t0_ns) {
     thread_local WindowSamples wa, wg;
     CopyWindow(accel, ia0, t1_ns, "accel", compute_covariance, &wa);
     CopyWindow(gyro, ig0, t1_ns, "gyro", compute_covariance, &wg);
-    KernelArgs args;
     args.accel = {wa.t.data(), wa.v.data(), wa.inv_h.data()};
     args.gyro = {wg.t.data(), wg.v.data(), wg.inv_h.data()};
-    args.t0 = t0_ns;
-    args.t1 = t1_ns;
-    Store3(bias_lin.accel, args.bias_a);
-    Store3(bias_lin.gyro, args.bias_g);
-    Store3(noise.accel_noise_density.array().square(), args.var_a);
-    Store3(noise.gyro_noise_density.array().square(), args.var_g);
-    KernelOut k;
+  }
+  args.t0 = t0_ns;
+  args.t1 = t1_ns;
+  Store3(bias_lin.accel, args.bias_a);
+  Store3(bias_lin.gyro, args.bias_g);
+  Store3(noise.accel_noise_density.array().square(), args.var_a);
+  Store3(noise.gyro_noise_density.array().square(), args.var_g);
+  args.integration_variance = noise.integration_variance;
+  KernelOut k;
 #if defined(PT_PREINT_HAVE_AVX2_KERNEL)
-    const bool avx2 = g_kernel_choice.load(std::memory_order_relaxed) == 0 && CpuHasAvx2();
-#else
-    const bool avx2 = false;
-#endif
+  const bool avx2 = g_kernel_choice.load(std::memory_order_relaxed) == 0 && CpuHasAvx2();
+  if (avx2) {
     if (compute_covariance) {
-#if defined(PT_PREINT_HAVE_AVX2_KERNEL)
-      if (avx2) TwoClockKernelAvx2<true>(args, &k); else
+      TwoClockKernelAvx2<true>(args, &k);
+    } else {
+      TwoClockKernelAvx2<false>(args, &k);
+    }
+  } else
 #endif
+  {
+    if (compute_covariance) {
       TwoClockKernelPortable<true>(args, &k);
     } else {
-#if defined(PT_PREINT_HAVE_AVX2_KERNEL)
-      if (avx2) TwoClockKernelAvx2<false>(args, &k); else
-#endif
       TwoClockKernelPortable<false>(args, &k);
     }
-    (void)avx2;
-    ia = ia0 + size_t(k.ia);
-    ig = ig0 + size_t(k.ig);
-    for (int j = 0; j < 3; ++j) {
-      for (int r = 0; r < 3; ++r) pre.dR_(r, j) = k.R[4 * j + r];
-    }
-    for (int r = 0; r < 3; ++r) {
-      pre.dv_[r] = k.dv[r];
-      pre.dp_[r] = k.dp[r];
-    }
-    pre.dt_sum_ = k.T;
-    for (int b = 0; b < 3; ++b) {
-      for (int ax = 0; ax < 3; ++ax) {
-        for (int r = 0; r < 3; ++r) {
-          pre.Z_g_(3 * b + r, ax) = k.Zg[4 * (3 * b + ax) + r];
-          if (b < 2) pre.Z_a_(3 * b + r, ax) = k.Za[4 * (3 * b + ax) + r];
-        }
-      }
-    }
-    if (compute_covariance) {
-      for (int I = 0; I < 3; ++I) {
-        for (int J = 0; J <= I; ++J) {
-          const double* blk = k.P + 4 * 3 * kBlk[I][J];
-          for (int c = 0; c < 3; ++c) {
-            for (int r = 0; r < 3; ++r) pre.Pz_(3 * I + r, 3 * J + c) = blk[4 * c + r];
-          }
-        }
-      }
-    }
-    pre.num_steps_ = k.steps;
   }
+  const size_t ia = ia0 + size_t(k.ia), ig = ig0 + size_t(k.ig);
+  auto mat3 = [](const double* m) {
+    Matrix3d M;
+    for (int c = 0; c < 3; ++c) M.col(c) = Vector3d(m[4 * c], m[4 * c + 1], m[4 * c + 2]);
+    return M;
+  };
+  const Matrix3d dR = mat3(k.R);
   PreintegratedImu out;
-  if (compute_covariance) {
-    // Position noise injected per step has G = [0; 0; I] in z: iv * sum dt.
-    pre.Pz_.block<3, 3>(6, 6).diagonal().array() += noise.integration_variance * pre.dt_sum_;
-  }
-  pre.GetInto(compute_covariance, false, &out);
+  out.bias_lin = bias_lin;
+  out.dR = SO3d(Eigen::Quaterniond(dR));
+  out.dv = Vector3d(k.dv[0], k.dv[1], k.dv[2]);
+  out.dp = Vector3d(k.dp[0], k.dp[1], k.dp[2]);
+  out.dR_dbg = mat3(k.J[0]);
+  out.dv_dba = mat3(k.J[1]);
+  out.dv_dbg = mat3(k.J[2]);
+  out.dp_dba = mat3(k.J[3]);
+  out.dp_dbg = mat3(k.J[4]);
+  if (compute_covariance) out.cov = Eigen::Map<const Matrix9d>(k.cov);
+  out.bias_rw_cov = BiasRandomWalkCovariance(noise, k.T);
+  out.num_steps = k.steps;
   out.t0_ns = t0_ns;
   out.t1_ns = t1_ns;
   out.dt_s = NsToSeconds(t1_ns - t0_ns);
@@ -828,7 +938,7 @@ PreintegratedImu PreintegrateTwoClockImpl(const std::vector<ImuSample>& accel,
   out.gyro0 = InterpolateAt(gyro, ig0, t0_ns) - bias_lin.gyro;
   out.accel1 = InterpolateAt(accel, ia, t1_ns) - bias_lin.accel;
   out.gyro1 = InterpolateAt(gyro, ig, t1_ns) - bias_lin.gyro;
-  FillTimeOffsetDerivatives(pre.dR_, &out);
+  FillTimeOffsetDerivatives(dR, &out);
   return out;
 }
 
