@@ -8,6 +8,7 @@
 
 #include "cli/command.h"
 #include "core/shot.h"
+#include "tracker/second_pass.h"
 #include "tracker/tracker.h"
 
 namespace {
@@ -24,6 +25,8 @@ struct TrackArgs {
   std::string frame_stats;
   double td_ms = 0;
   bool quiet = false;
+  std::string second_pass, first_pass;
+  double refind_ncc = 0.85, refind_px = 2.0, merge_px = 1.0;
 };
 
 void Setup(CLI::App& app) {
@@ -39,12 +42,20 @@ void Setup(CLI::App& app) {
       "(no drift along a track); geometric verification of the frame-to-frame motion with\n"
       "the known rotation and the lens's rays (outliers end); new corners in under-filled\n"
       "grid cells. A gap in the frame numbers ends every track. Never reads truth/.\n"
+      "With --second-pass SOLVE_DIR (a solve of the first pass's tracks): features that\n"
+      "left the frame or were occluded are re-found where the solved camera predicts\n"
+      "them (their own reference template, searched about the projection of their solved\n"
+      "point through each frame's lens) and keep their ids; a later track that is an\n"
+      "earlier one seen again is merged into the older id. The long-range loops close.\n"
       "Details: docs/tracker.md.");
   cmd->add_option("SHOT", args->shot, "shot folder with images/")->required();
   cmd->add_option("-o,--output", args->output, "output tracks.csv (default SHOT/tracks.csv)");
   cmd->add_option("--mask", args->mask,
                   "regions not to track: an image of the frame size (.png/.exr, non-zero = "
-                  "masked) or a text file of rectangles, one 'x0,y0,x1,y1' (pixels) per line");
+                  "masked), a text file of rectangles, one 'x0,y0,x1,y1' (pixels) per line, or "
+                  "a per-frame image sequence (moving actors) as a pattern with the frame "
+                  "number as %d / %04d, e.g. masks/actor.%04d.png (every frame needs its "
+                  "file; a track entering its frame's mask ends there)");
   cmd->add_flag("--no-gyro-prediction", args->no_gyro,
                 "start KLT at the previous position instead of the gyro/lens prediction");
   cmd->add_flag("--no-verify", args->no_verify, "no geometric verification");
@@ -61,6 +72,26 @@ void Setup(CLI::App& app) {
                   "rotation correction)");
   cmd->add_option("--td-ms", args->td_ms,
                   "frame time = poll time + td on the lens clock, ms (default 0)");
+  cmd->add_option("--second-pass", args->second_pass,
+                  "a solve's output folder (camera.csv, points.csv) of the first pass's tracks: "
+                  "re-find features where the solved camera predicts them and merge tracks "
+                  "that are the same point seen again (instead of tracking from scratch)");
+  cmd->add_option("--first-pass", args->first_pass,
+                  "with --second-pass: the tracks.csv that was solved (default "
+                  "SOLVE_DIR/tracks.csv, else SHOT/tracks.csv)");
+  cmd->add_option("--refind-ncc", args->refind_ncc,
+                  "with --second-pass: correlation with the reference template needed to "
+                  "accept a re-found feature (default 0.85)")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--refind-px", args->refind_px,
+                  "with --second-pass: largest distance of a re-found feature from the solved "
+                  "camera's prediction, px (default 2)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--merge-px", args->merge_px,
+                  "with --second-pass: a track whose observations lie within this of a re-found "
+                  "older track's (in at least half of its frames) is merged into it, px "
+                  "(default 1)")
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("-q,--quiet", args->quiet, "no progress or summary output");
   cmd->callback([args]() {
     pt::tracker::TrackOptions opt;
@@ -82,6 +113,39 @@ void Setup(CLI::App& app) {
     pt::tracker::TrackProgressFn progress;
     if (!args->quiet) {
       progress = pt::cli::FrameProgress("track");
+    }
+    if (!args->second_pass.empty()) {
+      namespace fs = std::filesystem;
+      std::string first = args->first_pass;
+      if (first.empty()) {
+        first = (fs::path(args->second_pass) / "tracks.csv").string();
+        if (!fs::exists(first)) first = pt::ShotPath(args->shot, "tracks.csv");
+      }
+      auto obs = pt::tracker::ReadTracksCsv(first);
+      if (!obs.ok()) pt::cli::Fail("track", obs.error(), 1);
+      auto solved = pt::tracker::ReadSolvedScene(args->second_pass);
+      if (!solved.ok()) pt::cli::Fail("track", solved.error(), 1);
+      pt::tracker::SecondPassOptions sp;
+      sp.min_ncc = args->refind_ncc;
+      sp.max_offset_px = args->refind_px;
+      sp.merge_px = args->merge_px;
+      if (!args->quiet) {
+        std::cerr << "track: second pass over " << first << " with the solve in "
+                  << args->second_pass << "\n";
+        progress = pt::cli::FrameProgress("track: second pass");
+      }
+      auto res = pt::tracker::SecondPass(args->shot, *obs, *solved, opt, sp, progress);
+      if (!res.ok()) pt::cli::Fail("track", res.error(), 1);
+      for (const auto& w : res->warnings) std::cerr << "track: warning: " << w << "\n";
+      auto st = pt::tracker::WriteTracksCsv(out, res->observations);
+      if (!st.ok()) pt::cli::Fail("track", st.error(), 1);
+      if (!args->quiet) {
+        const double secs =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        std::cout << "track: second pass: " << pt::tracker::SecondPassSummary(res->stats) << "; "
+                  << secs << " s -> " << out << "\n";
+      }
+      return;
     }
     auto res = pt::tracker::TrackShot(args->shot, opt, progress);
     if (!res.ok()) pt::cli::Fail("track", res.error(), 1);

@@ -7,3 +7,6 @@ pt_add_test(tracker accuracy LIBS pt_tracker pt_synth pt_eval)
 # pupiltrack track, solve, eval).
 pt_add_test(tracker pipeline LIBS pt_synth nlohmann_json::nlohmann_json)
 add_dependencies(test_tracker_pipeline pupiltrack)
+# The second pass after a first solve and per-frame masks (rendered handheld
+# shot, first solve and re-solve through pt_solver).
+pt_add_test(tracker second_pass LIBS pt_tracker pt_synth pt_solver pt_imageio)

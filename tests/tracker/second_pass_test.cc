@@ -1,0 +1,252 @@
+// The second tracking pass after a first solve and per-frame masks, on a
+// rendered synthetic handheld shot at test size (the whip pans +55 / -40 deg
+// take the features out of the frame and bring them back), against truth the
+// tracker and the solver never see:
+//  - every track's truth point: its first observation cast through the
+//    generator's own camera (SynthCamera) into the scene; a re-found
+//    observation's truth is that point's exact projection in its frame;
+//  - camera poses: truth/camera.csv, scored after the gauge alignment.
+// Thresholds: the accuracy targets (median 0.1 px, p95 0.5 px).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include "datasets_synth/render.h"
+#include "datasets_synth/synth.h"
+#include "imageio/image_io.h"
+#include "solver/align.h"
+#include "solver/outputs.h"
+#include "solver/solve.h"
+#include "tracker/plate.h"
+#include "tracker/second_pass.h"
+#include "tracker/tracker.h"
+
+namespace pt::tracker {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Shot {
+  std::string dir;
+  synth::SynthShot shot;
+};
+
+// The handheld scenario over 96 frames at 640 x 360 pixels of 3 x 0.0165 mm,
+// seed 1, flat plain surfaces (as tests/tracker/accuracy_test.cc, rendered
+// into its own folder).
+const Shot& HandheldShot() {
+  static Shot* s = [] {
+    auto* out = new Shot;
+    out->dir = (fs::path(PT_BINARY_DIR) / "test_scratch" / "tracker_second_pass_handheld96").string();
+    synth::SynthOptions o;
+    o.scenario = "handheld";
+    o.seed = 1;
+    o.frames = 96;
+    o.width = 640;
+    o.height = 360;
+    o.pixel_pitch_mm = 3 * 0.0165;
+    auto shot = synth::BuildSynthShot(o);
+    EXPECT_TRUE(shot.ok()) << shot.error();
+    out->shot = std::move(shot.value());
+    if (!fs::exists(fs::path(out->dir) / "images" / "frame_001096.png")) {
+      EXPECT_TRUE(synth::WriteSynthShot(out->dir, out->shot).ok());
+      synth::RenderOptions r;
+      r.seed = o.seed;
+      synth::TextureSpec plain;
+      plain.kind = synth::TextureKind::kFlat;
+      r.textures[synth::kPlainTexture] = plain;
+      auto st = synth::RenderShotImages(out->shot, out->shot.scene, r, out->dir);
+      EXPECT_TRUE(st.ok()) << st.error();
+    }
+    return out;
+  }();
+  return *s;
+}
+
+TrackOptions TestOptions() {
+  TrackOptions o;
+  o.target_features = 250;
+  o.grid_cols = 8;
+  o.grid_rows = 5;
+  o.min_distance_px = 8;
+  return o;
+}
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t k = std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5));
+  return v[k];
+}
+
+// Ray-cast truth of each track: its first observation through the
+// generator's camera into the scene.
+struct Truth {
+  const Shot* s;
+  std::map<long long, size_t> frame_index;
+  explicit Truth(const Shot& shot) : s(&shot) {
+    for (size_t i = 0; i < shot.shot.frames.size(); ++i) frame_index[shot.shot.frames[i].frame] = i;
+  }
+  bool PointOf(const TrackObservation& o, Eigen::Vector3d* p_W) const {
+    const synth::FrameTruth& ft = s->shot.frames[frame_index.at(o.frame)];
+    const synth::SynthCamera cam(ft.camera);
+    Eigen::Vector3d oc, dc;
+    cam.PixelRay(o.u, o.v, &oc, &dc);
+    synth::SceneHit hit;
+    if (!s->shot.scene.Intersect(ft.T_W_C * oc, ft.T_W_C.so3() * dc, 1e-6, 1e9, &hit)) return false;
+    *p_W = hit.p_W;
+    return true;
+  }
+  bool Project(long long frame, const Eigen::Vector3d& p_W, Eigen::Vector2d* uv) const {
+    const synth::FrameTruth& ft = s->shot.frames[frame_index.at(frame)];
+    return synth::SynthCamera(ft.camera).Project(ft.T_W_C.inverse() * p_W, uv);
+  }
+};
+
+std::map<long long, TrackObservation> FirstObservations(const std::vector<TrackObservation>& obs) {
+  std::map<long long, TrackObservation> first;
+  for (const auto& o : obs) first.emplace(o.track, o);  // by frame: the first wins
+  return first;
+}
+
+// Solves `tracks` (a file) into out_dir; returns the trajectory score
+// against truth/camera.csv (yaw + translation gauge: the IMU-aided solve).
+TrajectoryScore SolveAndScore(const Shot& s, const std::string& tracks, const std::string& out_dir,
+                              SolveResult* res_out) {
+  SolveOptions so;
+  so.tracks_path = tracks;
+  SolverInput in;
+  auto res = SolveShot(s.dir, so, &in);
+  EXPECT_TRUE(res.ok()) << res.error();
+  if (!res.ok()) return {};
+  EXPECT_TRUE(WriteSolveOutputs(out_dir, in, *res, so).ok());
+  *res_out = *res;
+  auto est = ReadCameraCsv((fs::path(out_dir) / "camera.csv").string());
+  auto truth = ReadCameraCsv((fs::path(s.dir) / "truth" / "camera.csv").string());
+  EXPECT_TRUE(est.ok() && truth.ok());
+  return AlignAndScore(*est, *truth, AlignMode::kYawTranslation);
+}
+
+TEST(SecondPass, RefindsReturningFeaturesKeepsIdsClosesLoops) {
+  const Shot& s = HandheldShot();
+  const Truth truth(s);
+  auto first = TrackShot(s.dir, TestOptions());
+  ASSERT_TRUE(first.ok()) << first.error();
+  const std::string pass1 = (fs::path(s.dir) / "pass1_tracks.csv").string();
+  ASSERT_TRUE(WriteTracksCsv(pass1, first->observations).ok());
+  const std::string solve1 = (fs::path(s.dir) / "solve1").string();
+  SolveResult r1;
+  const TrajectoryScore sc1 = SolveAndScore(s, pass1, solve1, &r1);
+
+  auto scene = ReadSolvedScene(solve1);
+  ASSERT_TRUE(scene.ok()) << scene.error();
+  auto sp = SecondPass(s.dir, first->observations, *scene, TestOptions());
+  ASSERT_TRUE(sp.ok()) << sp.error();
+  const SecondPassStats& st = sp->stats;
+  std::printf("second pass: %s\n", SecondPassSummary(st).c_str());
+
+  // Re-found observations against the truth projection of their track's point.
+  const auto first_obs = FirstObservations(first->observations);
+  std::vector<double> err;
+  int no_truth = 0, wrong_point = 0;
+  for (const auto& o : sp->refound) {
+    Eigen::Vector3d p_W;
+    Eigen::Vector2d uv;
+    if (!truth.PointOf(first_obs.at(o.track), &p_W) || !truth.Project(o.frame, p_W, &uv)) {
+      ++no_truth;
+      continue;
+    }
+    const double e = (uv - Eigen::Vector2d(o.u, o.v)).norm();
+    err.push_back(e);
+    // Another point (a wrong id): 4 x the p95 target, ~40 x the track noise.
+    if (e > 2.0) ++wrong_point;
+  }
+  const double med = Percentile(err, 0.5), p95 = Percentile(err, 0.95);
+  std::printf(
+      "re-found against truth: %zu observations, median %.4f px, p95 %.4f px, max %.3f px, "
+      "%d beyond 2 px, %d without truth\n",
+      err.size(), med, p95, Percentile(err, 1.0), wrong_point, no_truth);
+  ASSERT_GT(err.size(), 1000u);
+  EXPECT_LE(med, 0.1);
+  EXPECT_LE(p95, 0.5);
+  EXPECT_LE(wrong_point, int(0.01 * double(err.size())));
+
+  // Merges: the merged track's first observation, shifted by the merge's
+  // offset (as written), lies on the kept track's truth point seen from the
+  // merged track's first frame; a wrong merge is one beyond the merge
+  // radius (1 px, ~20 x the track noise), at most 2% of them.
+  ASSERT_GT(sp->merges.size(), 0u);
+  EXPECT_EQ(st.merged_tracks, (long long)sp->merges.size());
+  int merge_bad = 0;
+  std::vector<double> merge_err;
+  for (const auto& m : sp->merges) {
+    EXPECT_LT(m.kept, m.merged);
+    Eigen::Vector3d p_kept;
+    Eigen::Vector2d uv;
+    const TrackObservation& fm = first_obs.at(m.merged);
+    if (!truth.PointOf(first_obs.at(m.kept), &p_kept) || !truth.Project(fm.frame, p_kept, &uv)) {
+      ++merge_bad;
+      continue;
+    }
+    const double e = (uv - Eigen::Vector2d(fm.u, fm.v)).norm();
+    const double es = (uv - Eigen::Vector2d(fm.u, fm.v) - m.offset_px).norm();
+    merge_err.push_back(es);
+    if (es > 1.0) {
+      if (es > 1.0) ++merge_bad;
+      std::printf("  merge %lld <- %lld: %d coinciding frames, offset (%.3f, %.3f) spread %.3f, "
+                  "first obs of the merged one %.3f px from the kept truth point, %.3f shifted\n",
+                  m.kept, m.merged, m.coinciding_frames, m.offset_px.x(), m.offset_px.y(),
+                  m.spread_px, e, es);
+    }
+  }
+  std::printf("merges: %zu, merged track vs kept truth point: median %.4f px, max %.3f px, %d bad\n",
+              sp->merges.size(), Percentile(merge_err, 0.5), Percentile(merge_err, 1.0), merge_bad);
+  EXPECT_LE(merge_bad, int(0.02 * double(sp->merges.size())));
+
+  // Output: ids of the first pass only, merged ids gone, one observation per
+  // (frame, track), sorted by frame then track; loops: tracks that reappear
+  // after at least 10 frames without an observation.
+  std::set<long long> merged;
+  for (const auto& m : sp->merges) merged.insert(m.merged);
+  std::set<std::pair<long long, long long>> seen;
+  std::map<long long, long long> last;
+  int loops = 0;
+  for (size_t i = 0; i < sp->observations.size(); ++i) {
+    const auto& o = sp->observations[i];
+    EXPECT_TRUE(first_obs.count(o.track)) << o.track;
+    EXPECT_FALSE(merged.count(o.track)) << o.track;
+    EXPECT_TRUE(seen.insert({o.frame, o.track}).second) << o.frame << " " << o.track;
+    if (i > 0) {
+      const auto& p = sp->observations[i - 1];
+      EXPECT_TRUE(p.frame < o.frame || (p.frame == o.frame && p.track < o.track));
+    }
+    auto it = last.find(o.track);
+    if (it != last.end() && o.frame - it->second > 10) ++loops;
+    last[o.track] = o.frame;
+  }
+  std::printf("tracks reappearing after > 10 frames: %d\n", loops);
+  EXPECT_GT(loops, 0);
+
+  // The solve of the second pass's tracks against the first.
+  const std::string pass2 = (fs::path(s.dir) / "pass2_tracks.csv").string();
+  ASSERT_TRUE(WriteTracksCsv(pass2, sp->observations).ok());
+  SolveResult r2;
+  const TrajectoryScore sc2 = SolveAndScore(s, pass2, (fs::path(s.dir) / "solve2").string(), &r2);
+  std::printf(
+      "solve, first pass: rotation RMSE %.5f deg, position RMSE %.4f mm, %d points, RMS %.4f px\n"
+      "solve, second pass: rotation RMSE %.5f deg, position RMSE %.4f mm, %d points, RMS %.4f "
+      "px\n",
+      sc1.rotation_rmse_deg, 1e3 * sc1.position_rmse_m, r1.landmarks, r1.rms_px,
+      sc2.rotation_rmse_deg, 1e3 * sc2.position_rmse_m, r2.landmarks, r2.rms_px);
+  EXPECT_EQ(sc2.matched, sc1.matched);
+  EXPECT_LE(sc2.rotation_rmse_deg, sc1.rotation_rmse_deg);
+  EXPECT_LE(sc2.position_rmse_m, sc1.position_rmse_m);
+}
+
+}  // namespace
+}  // namespace pt::tracker

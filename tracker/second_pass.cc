@@ -1,0 +1,493 @@
+// SecondPass, ReadSolvedScene, ReadTracksCsv (second_pass.h).
+#include "tracker/second_pass.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <numeric>
+#include <optional>
+#include <set>
+#include <unordered_map>
+
+#include "core/csv.h"
+#include "lensmodel/shading.h"
+#include "lensmodel/shot_lens.h"
+#include "tracker/image_sequence.h"
+#include "tracker/plate.h"
+#include "tracker/template_align.h"
+
+namespace pt::tracker {
+
+bool SecondPassOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(min_ncc > -1 && min_ncc <= 1)) return fail("second pass: min_ncc must be in (-1, 1]");
+  if (!(max_offset_px > 0)) return fail("second pass: max_offset_px must be > 0");
+  if (max_iterations < 1) return fail("second pass: max_iterations must be >= 1");
+  if (!(merge_px > 0)) return fail("second pass: merge_px must be > 0");
+  if (!(merge_fraction > 0 && merge_fraction <= 1)) {
+    return fail("second pass: merge_fraction must be in (0, 1]");
+  }
+  if (merge_min_frames < 1) return fail("second pass: merge_min_frames must be >= 1");
+  return true;
+}
+
+Result<std::vector<TrackObservation>> ReadTracksCsv(const std::string& path) {
+  using R = Result<std::vector<TrackObservation>>;
+  auto t = CsvTable::Read(path, {"frame", "track", "u", "v"});
+  if (!t.ok()) return R::Fail(t.error());
+  std::vector<TrackObservation> out;
+  out.reserve(t->rows());
+  for (size_t i = 0; i < t->rows(); ++i) {
+    auto f = t->GetInt(i, "frame");
+    auto id = t->GetInt(i, "track");
+    auto u = t->GetDouble(i, "u");
+    auto v = t->GetDouble(i, "v");
+    if (!f.ok()) return R::Fail(f.error());
+    if (!id.ok()) return R::Fail(id.error());
+    if (!u.ok()) return R::Fail(u.error());
+    if (!v.ok()) return R::Fail(v.error());
+    out.push_back({*f, *id, *u, *v});
+  }
+  return out;
+}
+
+Result<SolvedScene> ReadSolvedScene(const std::string& solve_dir) {
+  using R = Result<SolvedScene>;
+  namespace fs = std::filesystem;
+  SolvedScene s;
+  {
+    const std::string path = (fs::path(solve_dir) / "camera.csv").string();
+    const std::vector<std::string> cols = {"frame", "tx", "ty", "tz", "qw", "qx", "qy", "qz"};
+    auto t = CsvTable::Read(path, cols);
+    if (!t.ok()) return R::Fail(t.error());
+    for (size_t i = 0; i < t->rows(); ++i) {
+      auto f = t->GetInt(i, "frame");
+      if (!f.ok()) return R::Fail(f.error());
+      double v[7];
+      for (int c = 0; c < 7; ++c) {
+        auto d = t->GetDouble(i, cols[size_t(c) + 1]);
+        if (!d.ok()) return R::Fail(d.error());
+        v[c] = *d;
+      }
+      Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
+      if (!(std::abs(q.norm() - 1.0) < 1e-3)) {
+        return R::Fail(path + ": line " + std::to_string(t->line(i)) +
+                       ": the quaternion (qw,qx,qy,qz) is not of unit length");
+      }
+      q.normalize();
+      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+      T.linear() = q.toRotationMatrix();
+      T.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+      if (!s.T_W_C.emplace(*f, T).second) {
+        return R::Fail(path + ": line " + std::to_string(t->line(i)) + ": frame " +
+                       std::to_string(*f) + " appears twice");
+      }
+    }
+  }
+  {
+    const std::string path = (fs::path(solve_dir) / "points.csv").string();
+    auto t = CsvTable::Read(path, {"point", "x", "y", "z"});
+    if (!t.ok()) return R::Fail(t.error());
+    for (size_t i = 0; i < t->rows(); ++i) {
+      auto id = t->GetInt(i, "point");
+      auto x = t->GetDouble(i, "x");
+      auto y = t->GetDouble(i, "y");
+      auto z = t->GetDouble(i, "z");
+      if (!id.ok()) return R::Fail(id.error());
+      if (!x.ok()) return R::Fail(x.error());
+      if (!y.ok()) return R::Fail(y.error());
+      if (!z.ok()) return R::Fail(z.error());
+      if (!s.points.emplace(*id, Eigen::Vector3d(*x, *y, *z)).second) {
+        return R::Fail(path + ": line " + std::to_string(t->line(i)) + ": point " +
+                       std::to_string(*id) + " appears twice");
+      }
+    }
+  }
+  return s;
+}
+
+namespace {
+
+struct TrackInfo {
+  std::map<long long, Eigen::Vector2d> obs;  // frame -> first-pass pixel
+  bool has_point = false;
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();
+  bool has_template = false;
+  FeatureTemplate tpl;
+};
+
+struct Candidate {
+  long long track = 0;
+  Eigen::Vector2d uv_pred = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d A0 = Eigen::Matrix2d::Identity();
+};
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+// Union-find keeping the smallest id as the root.
+struct Groups {
+  std::map<long long, long long> parent;
+  long long Find(long long x) {
+    auto it = parent.find(x);
+    if (it == parent.end()) return x;
+    if (it->second == x) return x;
+    const long long r = Find(it->second);
+    parent[x] = r;
+    return r;
+  }
+  void Unite(long long a, long long b) {
+    a = Find(a);
+    b = Find(b);
+    if (a == b) return;
+    if (b < a) std::swap(a, b);
+    parent[a] = a;
+    parent[b] = a;
+  }
+};
+
+}  // namespace
+
+Result<SecondPassResult> SecondPass(const std::string& shot_dir,
+                                    const std::vector<TrackObservation>& first_pass,
+                                    const SolvedScene& solve, const TrackOptions& topt,
+                                    const SecondPassOptions& opt,
+                                    const TrackProgressFn& progress) {
+  using R = Result<SecondPassResult>;
+  std::string why;
+  if (!topt.Check(&why)) return R::Fail("track options: " + why);
+  if (!opt.Check(&why)) return R::Fail(why);
+  auto seq = ListShotImages(shot_dir);
+  if (!seq.ok()) return R::Fail(seq.error());
+  auto lens = ShotLens::Load(shot_dir);
+  if (!lens.ok()) return R::Fail(lens.error());
+  const ShotManifest& man = lens->manifest();
+  SecondPassResult result;
+  SecondPassStats& st = result.stats;
+  std::optional<ShadingModel> shading;
+  if (topt.devignette) {
+    auto sh = LoadShotShading(shot_dir);
+    if (sh.ok()) {
+      shading = *sh;
+    } else {
+      result.warnings.push_back("vignetting not removed: " + sh.error());
+    }
+  }
+  PlateReader plate(shot_dir, &lens.value(), shading, topt.threads);
+  auto mask = TrackMask::Make(topt, man.width, man.height);
+  if (!mask.ok()) return R::Fail(mask.error());
+  const double border = topt.border_px + topt.template_half + 2;
+  auto inside = [&](const Eigen::Vector2d& uv) {
+    return uv.x() >= border && uv.y() >= border && uv.x() <= man.width - 1 - border &&
+           uv.y() <= man.height - 1 - border;
+  };
+
+  // The first pass, by track.
+  std::map<long long, TrackInfo> tracks;
+  for (const auto& o : first_pass) {
+    if (!tracks[o.track].obs.emplace(o.frame, Eigen::Vector2d(o.u, o.v)).second) {
+      return R::Fail("first-pass tracks: track " + std::to_string(o.track) +
+                     " observed twice in frame " + std::to_string(o.frame));
+    }
+  }
+  st.observations_in = (long long)first_pass.size();
+  st.tracks_in = (long long)tracks.size();
+  long long unknown_points = 0;
+  for (const auto& [id, p] : solve.points) {
+    auto it = tracks.find(id);
+    if (it == tracks.end()) {
+      ++unknown_points;
+      continue;
+    }
+    it->second.has_point = true;
+    it->second.p_W = p;
+  }
+  if (unknown_points > 0) {
+    result.warnings.push_back(std::to_string(unknown_points) +
+                              " solved point(s) have no first-pass track (ignored)");
+  }
+
+  // The frames: lens and pose (solved frames with an image only).
+  std::map<long long, const SequenceFrame*> image_of;
+  for (const auto& sf : seq->frames) image_of[sf.frame] = &sf;
+  std::map<long long, CookeCamera> cameras;
+  for (const auto& [frame, T] : solve.T_W_C) {
+    if (!image_of.count(frame)) continue;
+    auto cam = lens->CameraAtFrame(frame);
+    if (!cam.ok()) return R::Fail(cam.error());
+    cameras.emplace(frame, std::move(cam.value()));
+  }
+
+  // Pass 1: reference templates in each track's first frame.
+  std::map<long long, std::vector<long long>> first_of;  // frame -> tracks starting there
+  for (const auto& [id, t] : tracks) {
+    if (t.has_point && image_of.count(t.obs.begin()->first)) {
+      first_of[t.obs.begin()->first].push_back(id);
+    }
+  }
+  std::vector<float> grey;
+  const int total = int(first_of.size() + cameras.size());
+  int done = 0;
+  for (const auto& [frame, ids] : first_of) {
+    const Status rs = plate.Read(*image_of.at(frame), &grey);
+    if (!rs.ok()) return R::Fail(rs.error());
+    const FloatPlane im{man.width, man.height, grey.data()};
+    for (long long id : ids) {
+      TrackInfo& t = tracks.at(id);
+      t.has_template = MakeTemplate(im, t.obs.begin()->second, topt.template_half, &t.tpl) &&
+                       t.tpl.h_ok;
+      if (t.has_template) ++st.tracks_with_points;
+    }
+    if (progress) progress(++done, total);
+  }
+
+  // Pass 2: predict, search.
+  std::map<long long, std::map<long long, Eigen::Vector2d>> refound;  // track -> frame -> uv
+  std::vector<double> offsets;
+  for (const auto& [frame, cam] : cameras) {
+    const Eigen::Isometry3d T_Ck_W = solve.T_W_C.at(frame).inverse();
+    std::vector<Candidate> cands;
+    for (const auto& [id, t] : tracks) {
+      if (!t.has_template || t.obs.count(frame)) continue;
+      Candidate c;
+      c.track = id;
+      if (!cam.Project(T_Ck_W * t.p_W, &c.uv_pred) || !inside(c.uv_pred)) continue;
+      // Predicted warp: the reference neighbourhood at the point's depth.
+      const long long fr = t.obs.begin()->first;
+      auto rc = cameras.find(fr);
+      auto rp = solve.T_W_C.find(fr);
+      if (rc != cameras.end() && rp != solve.T_W_C.end()) {
+        const Eigen::Isometry3d T_Ck_Cr = T_Ck_W * rp->second;
+        const double z = (rp->second.inverse() * t.p_W).z();
+        const double s = topt.template_half;
+        bool ok = z > 0;
+        for (int j = 0; j < 2 && ok; ++j) {
+          Eigen::Vector2d e = Eigen::Vector2d::Zero();
+          e[j] = s;
+          Eigen::Vector2d u2[2];
+          for (int sgn = 0; sgn < 2 && ok; ++sgn) {
+            const CameraRay ray =
+                rc->second.RayFromPixel(t.obs.begin()->second + (sgn ? -e : e));
+            ok = ray.direction_C.z() > 1e-6;
+            if (!ok) break;
+            const Eigen::Vector3d q =
+                ray.origin_C + ((z - ray.origin_C.z()) / ray.direction_C.z()) * ray.direction_C;
+            ok = cam.Project(T_Ck_Cr * q, &u2[sgn]);
+          }
+          if (ok) c.A0.col(j) = (u2[0] - u2[1]) / (2 * s);
+        }
+        if (!ok) c.A0.setIdentity();
+      }
+      if (mask->has_static() && mask->Masked(c.uv_pred.x(), c.uv_pred.y())) continue;
+      cands.push_back(c);
+    }
+    if (cands.empty()) {
+      if (progress) progress(++done, total);
+      continue;
+    }
+    const Status rs = plate.Read(*image_of.at(frame), &grey);
+    if (!rs.ok()) return R::Fail(rs.error());
+    const Status ms = mask->SetFrame(frame);
+    if (!ms.ok()) return R::Fail(ms.error());
+    ++st.frames_searched;
+    const FloatPlane im{man.width, man.height, grey.data()};
+    for (const Candidate& c : cands) {
+      if (mask->Masked(c.uv_pred.x(), c.uv_pred.y())) continue;
+      ++st.candidates;
+      const TrackInfo& t = tracks.at(c.track);
+      const AlignResult a =
+          AlignTemplate(t.tpl, im, c.uv_pred, opt.max_iterations, 1e-3, c.A0);
+      if (!a.ok) {
+        ++st.rejected_align;
+        continue;
+      }
+      if (a.ncc < opt.min_ncc) {
+        ++st.rejected_ncc;
+        continue;
+      }
+      const double off = (a.p - c.uv_pred).norm();
+      if (!(off <= opt.max_offset_px)) {
+        ++st.rejected_offset;
+        continue;
+      }
+      if (!inside(a.p) || mask->Masked(a.p.x(), a.p.y())) {
+        ++st.rejected_mask;
+        continue;
+      }
+      ++st.refound;
+      offsets.push_back(off);
+      refound[c.track][frame] = a.p;
+    }
+    if (progress) progress(++done, total);
+  }
+  st.median_refound_offset_px = Median(offsets);
+
+  // Merge: first-pass tracks B that coincide with re-found tracks A.
+  std::map<long long, std::vector<std::pair<long long, Eigen::Vector2d>>> by_frame;  // first pass
+  for (const auto& [id, t] : tracks) {
+    for (const auto& [f, uv] : t.obs) by_frame[f].push_back({id, uv});
+  }
+  std::map<std::pair<long long, long long>, std::vector<Eigen::Vector2d>> coincide;  // (A, B)
+  for (const auto& [a, frames] : refound) {
+    for (const auto& [f, uv] : frames) {
+      auto it = by_frame.find(f);
+      if (it == by_frame.end()) continue;
+      for (const auto& [b, uvb] : it->second) {
+        if (b != a && (uvb - uv).norm() <= opt.merge_px) coincide[{a, b}].push_back(uv - uvb);
+      }
+    }
+  }
+  Groups groups;
+  std::map<std::pair<long long, long long>, Eigen::Vector2d> pair_offset;  // (A, B): A - B
+  for (const auto& [ab, d] : coincide) {
+    const size_t b_frames = tracks.at(ab.second).obs.size();
+    const double need = std::max(double(opt.merge_min_frames), opt.merge_fraction * double(b_frames));
+    if (double(d.size()) < need) continue;
+    groups.Unite(ab.first, ab.second);
+    std::vector<double> dx, dy;
+    for (const auto& v : d) {
+      dx.push_back(v.x());
+      dy.push_back(v.y());
+    }
+    pair_offset[ab] = Eigen::Vector2d(Median(dx), Median(dy));
+  }
+  // The groups' members, root first.
+  std::map<long long, std::vector<long long>> members;
+  for (const auto& [id, t] : tracks) members[groups.Find(id)].push_back(id);
+  for (const auto& [root, ids] : members) st.merged_tracks += (long long)ids.size() - 1;
+  // Each member's offset from its root's template centre (root - member),
+  // along the links of the group from the root: a link (X, Y) measures
+  // X - Y by X's re-found positions about Y's first-pass ones (or Y's about
+  // X's, negated); links shown by fewer than 3 frames are not used (the
+  // member is then unshifted).
+  struct Link {
+    long long other;
+    Eigen::Vector2d d;  // this - other
+    int frames;
+    double spread;
+  };
+  std::map<long long, std::vector<Link>> links;
+  for (const auto& [ab, d] : coincide) {
+    auto po = pair_offset.find(ab);
+    if (po == pair_offset.end() || d.size() < 3) continue;
+    std::vector<double> dev;
+    for (const auto& v : d) dev.push_back((v - po->second).norm());
+    const double spread = Median(dev);
+    links[ab.first].push_back({ab.second, po->second, int(d.size()), spread});
+    links[ab.second].push_back({ab.first, -po->second, int(d.size()), spread});
+  }
+  std::map<long long, Eigen::Vector2d> shift_of;  // member -> root - member
+  for (const auto& [root, ids] : members) {
+    if (ids.size() < 2) continue;
+    std::map<long long, Eigen::Vector2d> reached = {{root, Eigen::Vector2d::Zero()}};
+    std::map<long long, const Link*> via;
+    std::vector<long long> queue = {root};
+    for (size_t qi = 0; qi < queue.size(); ++qi) {
+      const long long x = queue[qi];
+      for (const Link& l : links[x]) {
+        if (reached.count(l.other) || groups.Find(l.other) != root) continue;
+        // root - other = (root - x) + (x - other)
+        reached[l.other] = reached[x] + l.d;
+        via[l.other] = &l;
+        queue.push_back(l.other);
+      }
+    }
+    for (long long m : ids) {
+      if (m == root) continue;
+      TrackMerge x;
+      x.kept = root;
+      x.merged = m;
+      auto r = reached.find(m);
+      shift_of[m] = r != reached.end() ? r->second : Eigen::Vector2d::Zero();
+      x.offset_px = shift_of[m];
+      if (via.count(m)) {
+        x.coinciding_frames = via[m]->frames;
+        x.spread_px = via[m]->spread;
+      }
+      result.merges.push_back(x);
+    }
+  }
+
+  // Compose: per group and frame one observation (second_pass.h step 3).
+  struct Out {
+    Eigen::Vector2d uv;
+    bool is_refound;
+  };
+  std::map<long long, std::map<long long, Out>> out;  // root -> frame -> observation
+  for (const auto& [root, ids] : members) {
+    auto& o = out[root];
+    for (const auto& [f, uv] : tracks.at(root).obs) o[f] = {uv, false};
+    auto rf = refound.find(root);
+    if (rf != refound.end()) {
+      for (const auto& [f, uv] : rf->second) o.emplace(f, Out{uv, true});
+    }
+    for (long long m : ids) {
+      if (m == root) continue;
+      const Eigen::Vector2d shift = shift_of.at(m);
+      for (const auto& [f, uv] : tracks.at(m).obs) o.emplace(f, Out{uv + shift, false});
+    }
+  }
+  // Ambiguity: a re-found observation near another group's observation.
+  std::map<long long, std::vector<std::pair<long long, Eigen::Vector2d>>> final_by_frame;
+  for (const auto& [root, frames] : out) {
+    for (const auto& [f, ob] : frames) final_by_frame[f].push_back({root, ob.uv});
+  }
+  std::set<std::pair<long long, long long>> drop;  // (root, frame)
+  for (const auto& [f, list] : final_by_frame) {
+    for (const auto& [root, uv] : list) {
+      if (!out.at(root).at(f).is_refound) continue;
+      for (const auto& [other, uvo] : list) {
+        if (other != root && (uvo - uv).norm() <= opt.merge_px) {
+          drop.insert({root, f});
+          break;
+        }
+      }
+    }
+  }
+  st.ambiguous_dropped = (long long)drop.size();
+  std::map<long long, std::vector<TrackObservation>> rows;  // frame -> rows
+  std::set<long long> out_tracks;
+  for (const auto& [root, frames] : out) {
+    for (const auto& [f, ob] : frames) {
+      if (drop.count({root, f})) continue;
+      const TrackObservation row{f, root, ob.uv.x(), ob.uv.y()};
+      rows[f].push_back(row);
+      out_tracks.insert(root);
+      if (ob.is_refound) result.refound.push_back(row);
+    }
+  }
+  for (auto& [f, r] : rows) {
+    std::sort(r.begin(), r.end(), [](const TrackObservation& a, const TrackObservation& b) {
+      return a.track < b.track;
+    });
+    result.observations.insert(result.observations.end(), r.begin(), r.end());
+  }
+  st.refound_written = (long long)result.refound.size();
+  st.observations_out = (long long)result.observations.size();
+  st.tracks_out = (long long)out_tracks.size();
+  return result;
+}
+
+std::string SecondPassSummary(const SecondPassStats& s) {
+  char buf[640];
+  std::snprintf(buf, sizeof buf,
+                "%lld observations re-found (%lld written; median %.3f px from the solved "
+                "camera's prediction) of %lld predictions in %d frames for %lld tracks with a "
+                "solved point; rejected: alignment %lld, correlation %lld, offset %lld, mask %lld; "
+                "%lld tracks merged into older ids, %lld ambiguous dropped; %lld -> %lld tracks, "
+                "%lld -> %lld observations",
+                s.refound, s.refound_written, s.median_refound_offset_px, s.candidates,
+                s.frames_searched, s.tracks_with_points, s.rejected_align, s.rejected_ncc,
+                s.rejected_offset, s.rejected_mask, s.merged_tracks, s.ambiguous_dropped,
+                s.tracks_in, s.tracks_out, s.observations_in, s.observations_out);
+  return buf;
+}
+
+}  // namespace pt::tracker
