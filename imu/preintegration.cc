@@ -56,12 +56,14 @@ size_t LastAtOrBefore(const std::vector<ImuSample>& s, int64_t t) {
 }
 
 // Advance check: samples must be strictly increasing.
-void CheckIncreasing(const std::vector<ImuSample>& s, size_t n, const char* name) {
-  if (s[n + 1].t_ns <= s[n].t_ns) {
-    throw std::invalid_argument(std::string("PreintegrateTwoClock: ") + name +
-                                " times not strictly increasing at index " + std::to_string(n + 1) +
-                                " (t = " + std::to_string(s[n + 1].t_ns) + " ns)");
-  }
+[[noreturn]] __attribute__((noinline, cold)) void ThrowNotIncreasing(
+    const std::vector<ImuSample>& s, size_t n, const char* name) {
+  throw std::invalid_argument(std::string("PreintegrateTwoClock: ") + name +
+                              " times not strictly increasing at index " + std::to_string(n + 1) +
+                              " (t = " + std::to_string(s[n + 1].t_ns) + " ns)");
+}
+inline void CheckIncreasing(const std::vector<ImuSample>& s, size_t n, const char* name) {
+  if (s[n + 1].t_ns <= s[n].t_ns) ThrowNotIncreasing(s, n, name);
 }
 
 // The hot functions are flattened (every call inlined): GCC's inlining
@@ -372,13 +374,14 @@ PT_PREINT_INLINE void TwoClockKernelBody(const KernelArgs& in, KernelOut* out) {
       const double m_al = -dt2 * (0.5 - c[2] * u), m_be = -dt2 * c[1], m_ga = -dt2 * c[2];
       const double e_al = 1.0 - c[0] * u, e_be = 1.0 - u * c[1], e_ga = c[0];
       for (int j = 0; j < 3; ++j) {
-        Bphi[j] = b_al * R[j] + b_be * RK[j] + (b_ga * p[j]) * q;
-        A2[j] = m_al * R[j] + m_be * RK[j] + (m_ga * p[j]) * q;
-        E[j] = e_al * R[j] + e_be * RK[j] + (e_ga * p[j]) * q;
+        const V4 pq = p[j] * q;  // column j of R S
+        Bphi[j] = b_al * R[j] + b_be * RK[j] + b_ga * pq;
+        A2[j] = m_al * R[j] + m_be * RK[j] + m_ga * pq;
+        E[j] = e_al * R[j] + e_be * RK[j] + e_ga * pq;
       }
     }
     // Bv = -dt^2 R D1, Bp = -dt^3 R D2: column j =
-    // s [phi_j R v + (fb a_j) q + (fb pa) R_j - fa RA_j], R v = 2 s (ga' Rx + gb Ry - fb Ra).
+    // s [phi_j R v + fb (a_j q + pa R_j) - fa RA_j], R v = 2 s (ga' Rx + gb Ry - fb Ra).
     V4 Bv[3], Bp[3];
     {
       const double s1 = -dt2, s2 = -dt3;
@@ -386,8 +389,9 @@ PT_PREINT_INLINE void TwoClockKernelBody(const KernelArgs& in, KernelOut* out) {
       const V4 Rv2 = (2.0 * s2 * c[4]) * Rx + (2.0 * s2 * c[5]) * Ry - (2.0 * s2 * c[2]) * Ra;
       const double fb1 = s1 * c[1], fa1 = s1 * c[0], fb2 = s2 * c[2], fa2 = s2 * c[1];
       for (int j = 0; j < 3; ++j) {
-        Bv[j] = p[j] * Rv1 + (fb1 * av[j]) * q + (fb1 * pa) * R[j] - fa1 * RA[j];
-        Bp[j] = p[j] * Rv2 + (fb2 * av[j]) * q + (fb2 * pa) * R[j] - fa2 * RA[j];
+        const V4 Y = av[j] * q + pa * R[j];  // R (phi a^T + (phi.a) I), column j
+        Bv[j] = p[j] * Rv1 + fb1 * Y - fa1 * RA[j];
+        Bp[j] = p[j] * Rv2 + fb2 * Y - fa2 * RA[j];
       }
     }
     // Increments: dv_inc = dt R Gamma1 a, dp_inc = dt^2 R Gamma2 a.
@@ -827,17 +831,25 @@ size_t CopyWindow(const std::vector<ImuSample>& s, size_t n0, int64_t t1, const 
     w->v.resize(4 * count);
     w->inv_h.resize(count);
   }
+  int64_t* t = w->t.data();
+  double* v = w->v.data();
   for (size_t i = 0; i < count; ++i) {
     const ImuSample& x = s[n0 + i];
-    w->t[i] = x.t_ns;
-    double* v = w->v.data() + 4 * i;
-    v[0] = x.value[0];
-    v[1] = x.value[1];
-    v[2] = x.value[2];
-    v[3] = 0.0;
-    if (with_spacing) {
-      const double h = SampleSpacing(s, n0 + i);
-      w->inv_h[i] = h > 0.0 ? 1.0 / h : 0.0;
+    t[i] = x.t_ns;
+    v[4 * i] = x.value[0];
+    v[4 * i + 1] = x.value[1];
+    v[4 * i + 2] = x.value[2];
+    v[4 * i + 3] = 0.0;
+  }
+  if (with_spacing) {
+    const size_t last = s.size() - 1;
+    double* inv_h = w->inv_h.data();
+    for (size_t i = 0; i < count; ++i) {
+      const size_t n = n0 + i;
+      // SampleSpacing, its interior case written out.
+      const double h = (n > 0 && n < last) ? NsToSeconds(s[n + 1].t_ns - s[n - 1].t_ns) / 2
+                                           : SampleSpacing(s, n);
+      inv_h[i] = h > 0.0 ? 1.0 / h : 0.0;
     }
   }
   return count;
