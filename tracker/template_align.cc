@@ -2,7 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
-#include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 
 namespace pt::tracker {
@@ -48,6 +48,48 @@ bool MakeTemplate(const FloatPlane& image, const Eigen::Vector2d& f, int half,
   return true;
 }
 
+namespace {
+
+// Per-thread work buffers of AlignTemplate (no allocation per call).
+struct AlignScratch {
+  std::vector<float> samples;  // I(W(d_i))
+  std::vector<float> r;        // residuals r_i
+  std::vector<float> tc;       // T_i - mean(T)
+  std::vector<float> sd;       // gx dx, gx dy, gy dx, gy dy (n each): J_i's affine part
+  std::vector<int> idx;        // one row of samples: top-left tap offsets,
+  std::vector<float> fu, fv;   // and fractions
+};
+
+AlignScratch& Scratch() {
+  thread_local AlignScratch s;
+  return s;
+}
+
+// sum_{i < n} f(i) with 8 float partial sums in a fixed order: vectorisable,
+// and the same result for the same data (deterministic).
+template <class F>
+double Sum8(int n, const F& f) {
+  float acc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  int i = 0;
+  for (; i + 8 <= n; i += 8) {
+    for (int j = 0; j < 8; ++j) acc[j] += f(i + j);
+  }
+  for (int j = 0; i < n; ++i, ++j) acc[j] += f(i);
+  return double((acc[0] + acc[4]) + (acc[1] + acc[5])) +
+         double((acc[2] + acc[6]) + (acc[3] + acc[7]));
+}
+
+// Singular values of a 2x2 matrix (closed form).
+void SingularValues2(const Eigen::Matrix2d& A, double* s_max, double* s_min) {
+  const double fro2 = A.squaredNorm();
+  const double det = std::abs(A.determinant());
+  const double disc = std::sqrt(std::max(0.0, fro2 * fro2 - 4 * det * det));
+  *s_max = std::sqrt(0.5 * (fro2 + disc));
+  *s_min = *s_max > 0 ? det / *s_max : 0.0;
+}
+
+}  // namespace
+
 AlignResult AlignTemplate(const FeatureTemplate& tpl, const FloatPlane& image,
                           const Eigen::Vector2d& p0, int max_iterations, double eps_px,
                           const Eigen::Matrix2d& A0) {
@@ -56,8 +98,19 @@ AlignResult AlignTemplate(const FeatureTemplate& tpl, const FloatPlane& image,
   res.A = A0;
   if (!tpl.h_ok) return res;
   const int side = 2 * tpl.half + 1;
-  const size_t n = size_t(side * side);
-  std::vector<float> samples(n);
+  const int n = side * side;
+  AlignScratch& scratch = Scratch();
+  scratch.samples.resize(size_t(n));
+  scratch.tc.resize(size_t(n));
+  scratch.r.resize(size_t(n));
+  scratch.idx.resize(size_t(side));
+  scratch.fu.resize(size_t(side));
+  scratch.fv.resize(size_t(side));
+  float* const S = scratch.samples.data();
+  float* const Tc = scratch.tc.data();
+  const float* const T = tpl.value.data();
+  const float* const GX = tpl.gx.data();
+  const float* const GY = tpl.gy.data();
   const double ext = tpl.half + 1.0;  // |d| bound of the template offsets
   auto sample = [&](const Eigen::Matrix2d& A, const Eigen::Vector2d& p) {
     // The warped patch's bounding box must stay inside the bilinear domain.
@@ -67,50 +120,80 @@ AlignResult AlignTemplate(const FeatureTemplate& tpl, const FloatPlane& image,
           p.y() + ry < image.height - 1)) {
       return false;
     }
-    size_t k = 0;
-    const Eigen::Vector2d c0 = p + A * tpl.x0;  // warped first sample
-    for (int y = 0; y < side; ++y) {
-      Eigen::Vector2d q = c0 + A.col(1) * double(y);
-      for (int x = 0; x < side; ++x, ++k, q += A.col(0)) {
-        samples[k] = Bilinear(image, q.x(), q.y());
+    // Positions relative to the integer corner of that box (coordinates >
+    // 0: truncation is floor; float keeps them to ~1e-5 px).
+    const int ox = int(p.x() - rx), oy = int(p.y() - ry);
+    const Eigen::Vector2d c0 = p + A * tpl.x0 - Eigen::Vector2d(ox, oy);  // first sample
+    const float a00 = float(A(0, 0)), a10 = float(A(1, 0));
+    const float* base = image.data + size_t(oy) * size_t(image.width) + size_t(ox);
+    const int w = image.width;
+    float* out = S;
+    int* const idx = scratch.idx.data();
+    float* const fu = scratch.fu.data();
+    float* const fv = scratch.fv.data();
+    for (int y = 0; y < side; ++y, out += side) {
+      const float qx = float(c0.x() + A(0, 1) * double(y));
+      const float qy = float(c0.y() + A(1, 1) * double(y));
+      // Coordinates first (vectorisable), then the four taps.
+      for (int x = 0; x < side; ++x) {
+        const float u = qx + a00 * float(x), v = qy + a10 * float(x);
+        const int iu = int(u), iv = int(v);
+        fu[x] = u - float(iu);
+        fv[x] = v - float(iv);
+        idx[x] = iv * w + iu;
+      }
+      for (int x = 0; x < side; ++x) {
+        const float* q = base + idx[x];
+        const float top = q[0] + fu[x] * (q[1] - q[0]);
+        const float bot = q[w] + fu[x] * (q[w + 1] - q[w]);
+        out[x] = top + fv[x] * (bot - top);
       }
     }
     return true;
   };
   if (!sample(res.A, res.p)) return res;
   const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(tpl.H);
-  double a = 1, b = 0;
+  // The template centred on its mean (constant over the iterations); the
+  // gain fit on centred values keeps float sums exact enough.
+  const double mt = Sum8(n, [&](int i) { return T[i]; }) / double(n);
+  for (int i = 0; i < n; ++i) Tc[i] = float(T[i] - mt);
+  const double vt = Sum8(n, [&](int i) { return Tc[i] * Tc[i]; });
+  double a = 1, b = 0, mi = 0, cov = 0;
   auto fit_gain = [&]() {
-    double st = 0, si = 0, stt = 0, sti = 0;
-    for (size_t k = 0; k < n; ++k) {
-      st += tpl.value[k];
-      si += samples[k];
-      stt += double(tpl.value[k]) * tpl.value[k];
-      sti += double(tpl.value[k]) * samples[k];
-    }
-    const double var = stt - st * st / double(n);
-    a = var > 1e-12 ? (sti - st * si / double(n)) / var : 1.0;
-    b = (si - a * st) / double(n);
+    mi = Sum8(n, [&](int i) { return S[i]; }) / double(n);
+    const float m = float(mi);
+    cov = Sum8(n, [&](int i) { return Tc[i] * (S[i] - m); });
+    a = vt > 1e-12 ? cov / vt : 1.0;
+    b = mi - a * mt;
     return std::abs(a) > 1e-6;
   };
+  // The steepest-descent images J_i = [gx dx, gx dy, gy dx, gy dy, gx, gy]_i
+  // (constant: inverse compositional).
+  scratch.sd.resize(4 * size_t(n));
+  float* const sd = scratch.sd.data();
+  for (int y = 0, i = 0; y < side; ++y) {
+    const float dy = float(tpl.x0.y() + y);
+    for (int x = 0; x < side; ++x, ++i) {
+      const float dx = float(tpl.x0.x() + x);
+      sd[i] = GX[i] * dx;
+      sd[n + i] = GX[i] * dy;
+      sd[2 * n + i] = GY[i] * dx;
+      sd[3 * n + i] = GY[i] * dy;
+    }
+  }
+  float* const R = scratch.r.data();
   for (int it = 0; it < max_iterations; ++it) {
     if (!fit_gain()) return res;
-    Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
-    size_t k = 0;
-    for (int y = 0; y < side; ++y) {
-      const double dy = tpl.x0.y() + y;
-      for (int x = 0; x < side; ++x, ++k) {
-        const double dx = tpl.x0.x() + x;
-        const double r = (samples[k] - b) / a - tpl.value[k];
-        const double gx = tpl.gx[k] * r, gy = tpl.gy[k] * r;
-        g(0) += gx * dx;
-        g(1) += gx * dy;
-        g(2) += gy * dx;
-        g(3) += gy * dy;
-        g(4) += gx;
-        g(5) += gy;
-      }
+    // r_i = (I(W(d_i)) - b) / a - T_i; g = sum_i J_i r_i.
+    const float inv_a = float(1.0 / a), fb = float(b);
+    for (int i = 0; i < n; ++i) R[i] = (S[i] - fb) * inv_a - T[i];
+    Eigen::Matrix<double, 6, 1> g;
+    for (int k = 0; k < 4; ++k) {
+      const float* J = sd + size_t(k) * size_t(n);
+      g(k) = Sum8(n, [&](int i) { return J[i] * R[i]; });
     }
+    g(4) = Sum8(n, [&](int i) { return GX[i] * R[i]; });
+    g(5) = Sum8(n, [&](int i) { return GY[i] * R[i]; });
     const Eigen::Matrix<double, 6, 1> dq = ldlt.solve(g);
     if (!dq.allFinite()) return res;
     Eigen::Matrix2d dA;
@@ -123,28 +206,17 @@ AlignResult AlignTemplate(const FeatureTemplate& tpl, const FloatPlane& image,
     res.A = A_new;
     res.p = p_new;
     res.iterations = it + 1;
-    const Eigen::JacobiSVD<Eigen::Matrix2d> svd(res.A);
-    if (!(svd.singularValues()(1) > 0.5 && svd.singularValues()(0) < 2.0)) return res;
+    double s_max = 0, s_min = 0;
+    SingularValues2(res.A, &s_max, &s_min);
+    if (!(s_min > 0.5 && s_max < 2.0)) return res;
     if (!sample(res.A, res.p)) return res;
     if (move < eps_px) break;
   }
   fit_gain();
   // Zero-mean normalised correlation at the final warp.
-  double st = 0, si = 0;
-  for (size_t k = 0; k < n; ++k) {
-    st += tpl.value[k];
-    si += samples[k];
-  }
-  st /= double(n);
-  si /= double(n);
-  double stt = 0, sii = 0, sti = 0;
-  for (size_t k = 0; k < n; ++k) {
-    const double dt = tpl.value[k] - st, di = samples[k] - si;
-    stt += dt * dt;
-    sii += di * di;
-    sti += dt * di;
-  }
-  res.ncc = (stt > 0 && sii > 0) ? sti / std::sqrt(stt * sii) : 0.0;
+  const float m = float(mi);
+  const double vi = Sum8(n, [&](int i) { return (S[i] - m) * (S[i] - m); });
+  res.ncc = (vt > 0 && vi > 0) ? cov / std::sqrt(vt * vi) : 0.0;
   res.gain = a;
   res.bias = b;
   res.ok = true;
