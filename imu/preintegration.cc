@@ -247,6 +247,27 @@ PT_PREINT_INLINE void Put9(double* cov, int I, int J, const V4* M) {
 // Index of the lower 3x3 block (I, J), I >= J, of the z covariance in KernelOut::P.
 constexpr int kBlk[3][3] = {{0, -1, -1}, {1, 3, -1}, {2, 4, 5}};
 
+// FlowCoefficientsFast with the small-angle series evaluated two polynomials
+// at a time: lanes {f2, f3, f4, g2} and {g3, g4, -, -}, the same Horner
+// scheme (degree 4; g's leading coefficient 0). c: 8 doubles.
+PT_PREINT_INLINE void FlowCoefficientsPacked(double u, double* c) {
+  if (!(u < 1e-3)) {
+    FlowCoefficients(u, c);
+    return;
+  }
+  constexpr double k2 = 1.0 / 2, k3 = 1.0 / 6, k4 = 1.0 / 24, k5 = 1.0 / 120, k6 = 1.0 / 720,
+                   k7 = 1.0 / 5040, k8 = 1.0 / 40320, k9 = 1.0 / 362880, k10 = 1.0 / 3628800,
+                   k11 = 1.0 / 39916800, k12 = 1.0 / 479001600;
+  const V4 a4 = {k10, k11, k12, 0.0}, a3 = {-k8, -k9, -k10, 4 * k10},
+           a2 = {k6, k7, k8, -3 * k8}, a1 = {-k4, -k5, -k6, 2 * k6}, a0 = {k2, k3, k4, -k4};
+  const V4 b3 = {4 * k11, 4 * k12, 0.0, 0.0}, b2 = {-3 * k9, -3 * k10, 0.0, 0.0},
+           b1 = {2 * k7, 2 * k8, 0.0, 0.0}, b0 = {-k5, -k6, 0.0, 0.0};
+  const V4 f = (((a4 * u + a3) * u + a2) * u + a1) * u + a0;
+  const V4 g = ((b3 * u + b2) * u + b1) * u + b0;
+  Store4(c, f);
+  Store4(c + 4, g);
+}
+
 // P block += C_I diag(var) C_J^T, sc[k] = var_k C_J[:, k] (4 doubles each):
 // column c += sum_k C_I[k] sc[k][c].
 PT_PREINT_INLINE void FoldBlock(V4* blk, const V4* CI, const double (*sc)[4]) {
@@ -350,93 +371,83 @@ PT_PREINT_INLINE void TwoClockKernelBody(const KernelArgs& in, KernelOut* out) {
     const double p[3] = {phi[0], phi[1], phi[2]};
     const double av[3] = {a[0], a[1], a[2]};
     const double u = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
-    double c[6];
-    FlowCoefficientsFast(u, c);
+    alignas(32) double c[8];
+    FlowCoefficientsPacked(u, c);
     // Local vectors: x = phi x a, y = phi x (phi x a), pa = phi.a.
     const double x[3] = {p[1] * av[2] - p[2] * av[1], p[2] * av[0] - p[0] * av[2],
                          p[0] * av[1] - p[1] * av[0]};
     const double y[3] = {p[1] * x[2] - p[2] * x[1], p[2] * x[0] - p[0] * x[2],
                          p[0] * x[1] - p[1] * x[0]};
     const double pa = p[0] * av[0] + p[1] * av[1] + p[2] * av[2];
-    // Products with R (start of step).
-    const V4 RK[3] = {p[2] * R[1] - p[1] * R[2], p[0] * R[2] - p[2] * R[0],
-                      p[1] * R[0] - p[0] * R[1]};
-    const V4 RA[3] = {av[2] * R[1] - av[1] * R[2], av[0] * R[2] - av[2] * R[0],
-                      av[1] * R[0] - av[0] * R[1]};
+    // Products with R (start of step) shared by the columns.
     const V4 q = p[0] * R[0] + p[1] * R[1] + p[2] * R[2];
     const V4 Ra = av[0] * R[0] + av[1] * R[1] + av[2] * R[2];
     const V4 Rx = x[0] * R[0] + x[1] * R[1] + x[2] * R[2];
     const V4 Ry = y[0] * R[0] + y[1] * R[1] + y[2] * R[2];
-    // Bphi = -dt R Gamma1, A2 = -dt^2 R Gamma2, E (R' = R E).
-    V4 Bphi[3], A2[3], E[3];
-    {
-      const double b_al = -dt * (1.0 - c[1] * u), b_be = -dt * c[0], b_ga = -dt * c[1];
-      const double m_al = -dt2 * (0.5 - c[2] * u), m_be = -dt2 * c[1], m_ga = -dt2 * c[2];
-      const double e_al = 1.0 - c[0] * u, e_be = 1.0 - u * c[1], e_ga = c[0];
-      for (int j = 0; j < 3; ++j) {
-        const V4 pq = p[j] * q;  // column j of R S
-        Bphi[j] = b_al * R[j] + b_be * RK[j] + b_ga * pq;
-        A2[j] = m_al * R[j] + m_be * RK[j] + m_ga * pq;
-        E[j] = e_al * R[j] + e_be * RK[j] + e_ga * pq;
-      }
-    }
-    // Bv = -dt^2 R D1, Bp = -dt^3 R D2: column j =
-    // s [phi_j R v + fb (a_j q + pa R_j) - fa RA_j], R v = 2 s (ga' Rx + gb Ry - fb Ra).
-    V4 Bv[3], Bp[3];
-    {
-      const double s1 = -dt2, s2 = -dt3;
-      const V4 Rv1 = (2.0 * s1 * c[3]) * Rx + (2.0 * s1 * c[4]) * Ry - (2.0 * s1 * c[1]) * Ra;
-      const V4 Rv2 = (2.0 * s2 * c[4]) * Rx + (2.0 * s2 * c[5]) * Ry - (2.0 * s2 * c[2]) * Ra;
-      const double fb1 = s1 * c[1], fa1 = s1 * c[0], fb2 = s2 * c[2], fa2 = s2 * c[1];
-      for (int j = 0; j < 3; ++j) {
-        const V4 Y = av[j] * q + pa * R[j];  // R (phi a^T + (phi.a) I), column j
-        Bv[j] = p[j] * Rv1 + fb1 * Y - fa1 * RA[j];
-        Bp[j] = p[j] * Rv2 + fb2 * Y - fa2 * RA[j];
-      }
-    }
     // Increments: dv_inc = dt R Gamma1 a, dp_inc = dt^2 R Gamma2 a.
     const V4 dv_inc = dt * (Ra + c[0] * Rx + c[1] * Ry);
     const V4 dp_inc = dt2 * (0.5 * Ra + c[1] * Rx + c[2] * Ry);
     dp += dv * dt + dp_inc;
     dv += dv_inc;
     T += dt;
-    R[0] = E[0];
-    R[1] = E[1];
-    R[2] = E[2];
-    // z-space inputs with the increments after the step.
-    // dpv = dp - T dv, permuted lane-wise.
+    // Bv = -dt^2 R D1, Bp = -dt^3 R D2: column j =
+    // s [phi_j R v + fb (a_j q + pa R_j) - fa RA_j], R v = 2 s (ga' Rx + gb Ry - fb Ra).
+    const double s1 = -dt2, s2 = -dt3;
+    const V4 Rv1 = (2.0 * s1 * c[3]) * Rx + (2.0 * s1 * c[4]) * Ry - (2.0 * s1 * c[1]) * Ra;
+    const V4 Rv2 = (2.0 * s2 * c[4]) * Rx + (2.0 * s2 * c[5]) * Ry - (2.0 * s2 * c[2]) * Ra;
+    const double fb1 = s1 * c[1], fa1 = s1 * c[0], fb2 = s2 * c[2], fa2 = s2 * c[1];
+    // Bphi = -dt R Gamma1, A2 = -dt^2 R Gamma2, E (R' = R E).
+    const double b_al = -dt * (1.0 - c[1] * u), b_be = -dt * c[0], b_ga = -dt * c[1];
+    const double m_al = -dt2 * (0.5 - c[2] * u), m_be = -dt2 * c[1], m_ga = -dt2 * c[2];
+    const double e_al = 1.0 - c[0] * u, e_be = 1.0 - u * c[1], e_ga = c[0];
+    // z-space inputs with the increments after the step; dpv = dp - T dv,
+    // permuted lane-wise.
     const V4 dv_p = PT_V4_PERM(dv, 1, 2, 0), dv_q = PT_V4_PERM(dv, 2, 0, 1);
     const V4 dpv_p = PT_V4_PERM(dp, 1, 2, 0) - T * dv_p;
     const V4 dpv_q = PT_V4_PERM(dp, 2, 0, 1) - T * dv_q;
-    V4 Gg[9], Ga[6];  // [block][noise axis]
+    // Column by column (noise axis j): the local blocks, the z inputs
+    // G_g = [Bphi; Bv + [Dv]x Bphi; Bp - T Bv + [Dpv]x Bphi], G_a = [Bphi; A2 - T Bphi],
+    // and their share to the live samples (C += weight G; in z no propagation
+    // is needed).
+    V4 Rn[3];
     for (int j = 0; j < 3; ++j) {
-      const V4 mp = PT_V4_PERM(Bphi[j], 1, 2, 0), mq = PT_V4_PERM(Bphi[j], 2, 0, 1);
+      const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+      // Columns j of R [phi]x, R [a]x, R S: R [x]x e_j = x_j2 R_j1 - x_j1 R_j2.
+      const V4 RK = p[j2] * R[j1] - p[j1] * R[j2];
+      const V4 RA = av[j2] * R[j1] - av[j1] * R[j2];
+      const V4 pq = p[j] * q;
+      const V4 Bphi = b_al * R[j] + b_be * RK + b_ga * pq;
+      const V4 A2 = m_al * R[j] + m_be * RK + m_ga * pq;
+      Rn[j] = e_al * R[j] + e_be * RK + e_ga * pq;
+      const V4 Y = av[j] * q + pa * R[j];  // R (phi a^T + (phi.a) I), column j
+      const V4 Bv = p[j] * Rv1 + fb1 * Y - fa1 * RA;
+      const V4 Bp = p[j] * Rv2 + fb2 * Y - fa2 * RA;
+      const V4 mp = PT_V4_PERM(Bphi, 1, 2, 0), mq = PT_V4_PERM(Bphi, 2, 0, 1);
       V4 hv, hp;
       CrossPre(hv, dv_p, dv_q, mp, mq);
       CrossPre(hp, dpv_p, dpv_q, mp, mq);
-      Gg[j] = Bphi[j];
-      Gg[3 + j] = Bv[j] + hv;
-      Gg[6 + j] = Bp[j] - T * Bv[j] + hp;
-      Ga[j] = Bphi[j];
-      Ga[3 + j] = A2[j] - T * Bphi[j];
+      const V4 Gg[3] = {Bphi, Bv + hv, Bp - T * Bv + hp};
+      const V4 Ga[2] = {Bphi, A2 - T * Bphi};
+      if (Cov) {
+        for (int b = 0; b < 3; ++b) {
+          const V4 wG = wg * Gg[b];
+          gL[3 * b + j] += Gg[b] - wG;
+          gR[3 * b + j] += wG;
+        }
+        for (int b = 0; b < 2; ++b) {
+          const V4 wA = wa * Ga[b];
+          aL[3 * b + j] += Ga[b] - wA;
+          aR[3 * b + j] += wA;
+        }
+      } else {
+        for (int b = 0; b < 3; ++b) Zg[3 * b + j] += Gg[b];
+        for (int b = 0; b < 2; ++b) Za[3 * b + j] += Ga[b];
+      }
     }
+    R[0] = Rn[0];
+    R[1] = Rn[1];
+    R[2] = Rn[2];
     ++steps;
-    if (Cov) {
-      // Live samples: C += weight * G (in z no propagation is needed).
-      for (int i = 0; i < 9; ++i) {
-        const V4 wG = wg * Gg[i];
-        gL[i] += Gg[i] - wG;
-        gR[i] += wG;
-      }
-      for (int i = 0; i < 6; ++i) {
-        const V4 wA = wa * Ga[i];
-        aL[i] += Ga[i] - wA;
-        aR[i] += wA;
-      }
-    } else {
-      for (int i = 0; i < 9; ++i) Zg[i] += Gg[i];
-      for (int i = 0; i < 6; ++i) Za[i] += Ga[i];
-    }
     tau = end;
     if (tau >= t1) break;
     if (tau == a_hi) {
