@@ -9,6 +9,7 @@
 #include "exports/nuke_chan.h"
 #include "solver/outputs.h"
 #include "solver/solve.h"
+#include "tracker/second_pass.h"
 #include "tracker/tracker.h"
 
 namespace {
@@ -16,6 +17,7 @@ namespace {
 struct SolveArgs {
   std::string shot, out, tracks;
   bool no_imu = false, no_pupil_shift = false, fixed_focus = false, quiet = false;
+  bool single_pass = false;
   int threads = 2;
   double noise_px = 0;
 };
@@ -36,7 +38,11 @@ void Setup(CLI::App& app) {
       "OUT/report.json (residuals in px, per-frame error and inliers, biases and td\n"
       "with 1-sigma, timings, warnings) and OUT/nuke.chan (the camera for Nuke, as pupiltrack export).\n"
       "Tracks: --tracks FILE, else SHOT/tracks.csv; a shot with images/ but no\n"
-      "tracks.csv is tracked first (pupiltrack track's defaults) into OUT/tracks.csv.\n"
+      "tracks.csv is tracked first (pupiltrack track's defaults) into OUT/tracks.csv,\n"
+      "solved (OUT/first_pass/), tracked a second time with that solve (features that\n"
+      "come back re-found where the solved camera predicts them, keeping their ids:\n"
+      "OUT/tracks_second_pass.csv; pupiltrack track --second-pass) and solved again\n"
+      "into OUT; --single-pass stops after the first solve.\n"
       "Progress on stderr. Exit 1 on an input or solve error.\n"
       "Details: docs/solver.md.");
   cmd->add_option("SHOT", args->shot,
@@ -59,6 +65,9 @@ void Setup(CLI::App& app) {
   cmd->add_option("--noise-px", args->noise_px,
                   "track noise sigma in px per axis (default: estimated from the residuals)")
       ->check(CLI::PositiveNumber);
+  cmd->add_flag("--single-pass", args->single_pass,
+                "when the solve tracks the images itself: no second tracking pass and "
+                "re-solve (the first solve is the result)");
   cmd->add_flag("-q,--quiet", args->quiet, "no progress on stderr");
   cmd->callback([args]() {
     pt::SolveOptions opt;
@@ -72,6 +81,9 @@ void Setup(CLI::App& app) {
     }
     opt.tracks_path = args->tracks;
     namespace fs = std::filesystem;
+    bool tracked = false;
+    pt::tracker::TrackOptions topt;
+    std::vector<pt::tracker::TrackObservation> first_pass;
     if (args->tracks.empty() && !fs::exists(pt::ShotPath(args->shot, "tracks.csv")) &&
         fs::is_directory(pt::ShotPath(args->shot, "images"))) {
       // No tracks yet: track the images first, with the tracker's defaults.
@@ -82,7 +94,6 @@ void Setup(CLI::App& app) {
       std::cerr << "solve: " << pt::ShotPath(args->shot, "tracks.csv")
                 << " not found: tracking " << pt::ShotPath(args->shot, "images") << " into "
                 << opt.tracks_path << "\n";
-      pt::tracker::TrackOptions topt;
       pt::tracker::TrackProgressFn progress;
       if (!args->quiet) {
         progress = pt::cli::FrameProgress("track");
@@ -94,10 +105,46 @@ void Setup(CLI::App& app) {
       if (!ts.ok()) pt::cli::Fail("solve", ts.error(), 1);
       std::cerr << "solve: tracked " << tr->stats.tracks << " tracks, "
                 << tr->stats.observations << " observations\n";
+      tracked = true;
+      first_pass = std::move(tr->observations);
     }
     pt::SolverInput input;
     auto res = pt::SolveShot(args->shot, opt, &input);
     if (!res.ok()) pt::cli::Fail("solve", res.error(), 1);
+    if (tracked && !args->single_pass) {
+      // Second pass: re-find the features with the first solve, solve again.
+      const std::string first_dir = (fs::path(args->out) / "first_pass").string();
+      const auto fst = pt::WriteSolveOutputs(first_dir, input, res.value(), opt);
+      if (!fst.ok()) pt::cli::Fail("solve", fst.error(), 1);
+      if (!args->quiet) {
+        std::cerr << "solve: first solve: reprojection RMS " << res->rms_px << " px, "
+                  << res->landmarks << " points -> " << first_dir
+                  << "; second tracking pass with it\n";
+      }
+      auto solved = pt::tracker::ReadSolvedScene(first_dir);
+      if (!solved.ok()) pt::cli::Fail("solve", solved.error(), 1);
+      pt::tracker::TrackProgressFn progress;
+      if (!args->quiet) progress = pt::cli::FrameProgress("track: second pass");
+      auto sp = pt::tracker::SecondPass(args->shot, first_pass, *solved, topt,
+                                        pt::tracker::SecondPassOptions(), progress);
+      if (!sp.ok()) pt::cli::Fail("solve", sp.error(), 1);
+      for (const auto& w : sp->warnings) std::cerr << "track: warning: " << w << "\n";
+      opt.tracks_path = (fs::path(args->out) / "tracks_second_pass.csv").string();
+      const auto ts = pt::tracker::WriteTracksCsv(opt.tracks_path, sp->observations);
+      if (!ts.ok()) pt::cli::Fail("solve", ts.error(), 1);
+      if (!args->quiet) {
+        std::cerr << "solve: second pass: " << pt::tracker::SecondPassSummary(sp->stats)
+                  << " -> " << opt.tracks_path << "; solving again\n";
+      }
+      const double rms1 = res->rms_px;
+      const int points1 = res->landmarks;
+      input = pt::SolverInput();
+      res = pt::SolveShot(args->shot, opt, &input);
+      if (!res.ok()) pt::cli::Fail("solve", res.error(), 1);
+      std::cout << "second pass: " << sp->stats.refound_written << " observations re-found, "
+                << sp->stats.merged_tracks << " tracks merged into older ids; first solve RMS "
+                << std::setprecision(4) << rms1 << " px, " << points1 << " points\n";
+    }
     const auto st = pt::WriteSolveOutputs(args->out, input, res.value(), opt);
     if (!st.ok()) pt::cli::Fail("solve", st.error(), 1);
     const std::string chan = (std::filesystem::path(args->out) / "nuke.chan").string();
@@ -115,7 +162,8 @@ void Setup(CLI::App& app) {
       std::cout << "; td " << r.state.td_s * 1e3 << " +- " << r.td_sigma_s * 1e3 << " ms";
     }
     std::cout << "\nwrote " << args->out << "/camera.csv, points.csv, report.json, nuke.chan";
-    if (opt.tracks_path != args->tracks) std::cout << ", tracks.csv";
+    if (tracked) std::cout << ", tracks.csv";
+    if (tracked && !args->single_pass) std::cout << ", tracks_second_pass.csv, first_pass/";
     std::cout << "\n";
     for (const auto& w : r.warnings) std::cerr << "solve: warning: " << w << "\n";
   });

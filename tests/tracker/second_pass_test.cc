@@ -248,5 +248,97 @@ TEST(SecondPass, RefindsReturningFeaturesKeepsIdsClosesLoops) {
   EXPECT_LE(sc2.position_rmse_m, sc1.position_rmse_m);
 }
 
+// Per-frame masks (moving actors): a 160 px wide box sweeping across the
+// frame, one mask file per frame (mask.%04d.png, the frame number mod
+// 10000). No observation lies inside its frame's box, and nothing comes back
+// under a track's id after it entered the box; without the mask, features
+// are tracked there (so the check can fail). A missing mask file is an error
+// naming it; the second pass re-finds nothing inside the masks either.
+TEST(TrackerMask, PerFrameMaskSequence) {
+  const Shot& s = HandheldShot();
+  const fs::path mdir = fs::path(s.dir) / "masks";
+  fs::create_directories(mdir);
+  const int W = 640, H = 360, box = 160;
+  auto box_x0 = [&](long long frame) { return double(frame - 1001) * (W - box) / 95.0; };
+  for (const auto& f : s.shot.frames) {
+    Image m = Image::Make(W, H, 1, PixelDepth::kU8);
+    const int x0 = int(std::lround(box_x0(f.frame)));
+    for (int y = 0; y < H; ++y) {
+      for (int x = x0; x < std::min(W, x0 + box); ++x) m.u16[size_t(y * W + x)] = 255;
+    }
+    char name[64];
+    std::snprintf(name, sizeof name, "mask.%04d.png", int(f.frame % 10000));
+    ASSERT_TRUE(WriteImage((mdir / name).string(), m).ok());
+  }
+  // Masked in frame f at (u, v): the pixel it rounds to is in the box.
+  auto in_box = [&](const TrackObservation& o) {
+    const long long x = std::llround(o.u);
+    const int x0 = int(std::lround(box_x0(o.frame)));
+    return x >= x0 && x < x0 + box;
+  };
+  TrackOptions o = TestOptions();
+  ASSERT_TRUE(ReadMaskFile((mdir / "mask.%04d.png").string(), &o).ok());
+  EXPECT_EQ(o.mask_sequence, (mdir / "mask.%04d.png").string());
+  auto masked = TrackShot(s.dir, o);
+  ASSERT_TRUE(masked.ok()) << masked.error();
+  auto plain = TrackShot(s.dir, TestOptions());
+  ASSERT_TRUE(plain.ok()) << plain.error();
+  int inside_plain = 0, inside_masked = 0, came_back = 0;
+  for (const auto& ob : plain->observations) inside_plain += in_box(ob) ? 1 : 0;
+  std::map<long long, long long> last;
+  for (const auto& ob : masked->observations) {
+    inside_masked += in_box(ob) ? 1 : 0;
+    auto it = last.find(ob.track);
+    if (it != last.end() && ob.frame != it->second + 1) ++came_back;  // a hole in a track
+    last[ob.track] = ob.frame;
+  }
+  std::printf(
+      "per-frame mask: %zu observations (%lld tracks ended by the mask, %lld observations "
+      "dropped); %d inside the box; without the mask %zu observations, %d inside the box\n",
+      masked->observations.size(), masked->stats.mask_cuts,
+      masked->stats.mask_observations_dropped, inside_masked, plain->observations.size(),
+      inside_plain);
+  EXPECT_GT(inside_plain, 1000);
+  EXPECT_EQ(inside_masked, 0);
+  EXPECT_EQ(came_back, 0);
+  EXPECT_GT(masked->stats.mask_cuts, 0);
+  EXPECT_GT(masked->observations.size(), 5000u);
+
+  // The second pass with the same masks (the first solve of the test above,
+  // or a fresh one).
+  const std::string solve1 = (fs::path(s.dir) / "solve1").string();
+  if (!fs::exists(fs::path(solve1) / "points.csv")) {
+    const std::string pass1 = (fs::path(s.dir) / "pass1_tracks.csv").string();
+    ASSERT_TRUE(WriteTracksCsv(pass1, plain->observations).ok());
+    SolveResult r;
+    SolveAndScore(s, pass1, solve1, &r);
+  }
+  auto scene = ReadSolvedScene(solve1);
+  ASSERT_TRUE(scene.ok()) << scene.error();
+  auto first1 = ReadTracksCsv((fs::path(s.dir) / "pass1_tracks.csv").string());
+  ASSERT_TRUE(first1.ok()) << first1.error();
+  auto sp = SecondPass(s.dir, *first1, *scene, o);
+  ASSERT_TRUE(sp.ok()) << sp.error();
+  int refound_inside = 0;
+  for (const auto& ob : sp->refound) refound_inside += in_box(ob) ? 1 : 0;
+  EXPECT_GT(sp->refound.size(), 1000u);
+  EXPECT_EQ(refound_inside, 0);
+
+  // A missing mask frame: an error naming the file.
+  const fs::path gone = mdir / "mask.1050.png";
+  fs::remove(gone);
+  auto bad = TrackShot(s.dir, o);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().find(gone.string()), std::string::npos) << bad.error();
+  EXPECT_NE(bad.error().find("frame 1050"), std::string::npos) << bad.error();
+  // A pattern with two conversions is refused by name.
+  TrackOptions two = TestOptions();
+  const Status st = ReadMaskFile((mdir / "m%d.%04d.png").string(), &two);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.error().find("m%d.%04d.png"), std::string::npos) << st.error();
+  EXPECT_EQ(MaskPathForFrame("a/m.%04d.png", 1001), "a/m.1001.png");
+  EXPECT_EQ(MaskPathForFrame("a/100%%_%d.png", 7), "a/100%_7.png");
+}
+
 }  // namespace
 }  // namespace pt::tracker
