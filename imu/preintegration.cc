@@ -48,9 +48,34 @@ void CheckStream(const std::vector<ImuSample>& s, const char* name, int64_t t0, 
   }
 }
 
-// Index of the last sample with t <= t (precondition: front().t_ns <= t).
+// Index of the last sample with t <= t (precondition: front().t_ns <= t;
+// times non-decreasing). The streams are near-uniform: start at the index
+// the mean rate predicts, gallop to a bracket, bisect inside it (the result
+// of std::upper_bound over the whole stream, in a few probes).
 size_t LastAtOrBefore(const std::vector<ImuSample>& s, int64_t t) {
-  auto it = std::upper_bound(s.begin(), s.end(), t,
+  const size_t n = s.size();
+  const int64_t t_first = s.front().t_ns, t_last = s.back().t_ns;
+  if (t >= t_last) return n - 1;
+  // Here t_first <= t < t_last, n >= 2.
+  size_t g = size_t(double(t - t_first) / double(t_last - t_first) * double(n - 1));
+  g = std::min(g, n - 2);
+  size_t lo, hi;  // s[lo] <= t < s[hi]
+  if (s[g].t_ns <= t) {
+    lo = g;
+    hi = g + 1;
+    for (size_t step = 2; s[hi].t_ns <= t; step *= 2) {
+      lo = hi;
+      hi = std::min(lo + step, n - 1);
+    }
+  } else {
+    hi = g;
+    lo = g > 0 ? g - 1 : 0;  // (g >= 1 as s[0] <= t)
+    for (size_t step = 2; lo > 0 && s[lo].t_ns > t; step *= 2) {
+      hi = lo;
+      lo = lo >= step ? lo - step : 0;
+    }
+  }
+  auto it = std::upper_bound(s.begin() + long(lo) + 1, s.begin() + long(hi), t,
                              [](int64_t v, const ImuSample& x) { return v < x.t_ns; });
   return static_cast<size_t>(it - s.begin()) - 1;
 }
@@ -146,11 +171,15 @@ Vector3d InterpolateAt(const std::vector<ImuSample>& s, size_t n, int64_t t) {
 // plus the live-sample slots (see the header comment), written with GCC/Clang
 // vector extensions: a 3-vector is one 4-lane vector (x, y, z, 0) and a 3x3
 // block is three such columns. The body is compiled twice, for the baseline
-// ISA and (if the CPU has it, chosen at run time) for AVX2; both do the same
-// IEEE operations in the same order (no FMA contraction: AVX2 only, no
-// "fma" target), so both give bit-identical results. No Eigen inside: the
-// wrapper copies the window's samples into plain arrays and the z-space
-// result back into the ImuPreintegrator.
+// ISA and (if the CPU has them, chosen once at run time) for AVX2 + FMA. The
+// two builds do the same operations in the same order except that the AVX2
+// one contracts a * b + c into fused multiply-adds (12 % fewer instructions),
+// so they agree to rounding (~1e-15 relative), not bit for bit; on a given
+// CPU the results are deterministic. No Eigen inside the kernel (its
+// templates must not be compiled for another ISA): the wrapper copies the
+// window's samples into plain arrays, the kernel maps z to the 9-state
+// itself (as ImuPreintegrator::GetInto) and the wrapper copies the result
+// into the PreintegratedImu.
 //
 // Per step, with R = dR (start of step), phi = w dt, K = [phi]x,
 // S = phi phi^T, RK = R K, q = R phi, RA = R [a]x, c = {f2, f3, f4, g2, g3, g4}
@@ -577,7 +606,7 @@ void TwoClockKernelPortable(const KernelArgs& in, KernelOut* out) {
 #if defined(__x86_64__) || defined(__i386__)
 #define PT_PREINT_HAVE_AVX2_KERNEL 1
 template <bool Cov>
-__attribute__((target("avx2"))) void TwoClockKernelAvx2(const KernelArgs& in, KernelOut* out) {
+__attribute__((target("avx2,fma"))) void TwoClockKernelAvx2(const KernelArgs& in, KernelOut* out) {
   TwoClockKernelBody<Cov>(in, out);
 }
 #endif
@@ -810,7 +839,7 @@ bool CpuHasAvx2() {
 #if defined(PT_PREINT_HAVE_AVX2_KERNEL)
   static const bool has = [] {
     __builtin_cpu_init();
-    return __builtin_cpu_supports("avx2") != 0;
+    return __builtin_cpu_supports("avx2") != 0 && __builtin_cpu_supports("fma") != 0;
   }();
   return has;
 #else

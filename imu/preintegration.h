@@ -191,9 +191,9 @@ PreintegratedImu PreintegrateTwoClock(const std::vector<ImuSample>& accel,
                                       const ImuNoiseParams& noise, bool compute_covariance = true);
 
 namespace internal {
-// Test hooks for the two-clock kernel (see preintegration.cc): the AVX2 build
-// of the kernel is used when the CPU has AVX2 unless the portable one is
-// forced. Both give bit-identical results.
+// Test hooks for the two-clock kernel (see preintegration.cc): the AVX2 + FMA
+// build of the kernel is used when the CPU has both unless the portable one
+// is forced (process-wide). The two agree to rounding.
 void ForcePortablePreintegrationKernel(bool force);
 bool PreintegrationAvx2KernelAvailable();
 }  // namespace internal

@@ -1,12 +1,13 @@
-// The two-clock kernel is compiled twice (baseline ISA and AVX2, chosen at run
-// time; imu/preintegration.cc). Both builds must do the same IEEE operations
-// in the same order, so every output must be bit-identical: an FMA
-// contraction, a reordered sum or a lane mix-up in either build breaks it.
-// (Their agreement with the dense reference of the scheme is
+// The two-clock kernel is compiled twice (baseline ISA and AVX2 + FMA, chosen
+// at run time; imu/preintegration.cc). Both builds do the same operations in
+// the same order except for the fused multiply-adds of the AVX2 one, so every
+// output must agree to rounding: a reordered or missing term, a lane mix-up
+// or a branch taken differently in either build is O(1e-3) relative or
+// more. (Agreement with the dense reference of the scheme is
 // preintegration_reference_test.cc, on whichever build the CPU selects.)
 #include <gtest/gtest.h>
 
-#include <cstring>
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -18,27 +19,44 @@ namespace {
 
 using Eigen::Vector3d;
 
+// Relative agreement |a - b| <= 1e-13 |b|: one FMA changes a result by at
+// most half an ulp (1.1e-16 relative); a window's outputs are sums of a few
+// hundred such terms of like sign and scale (no cancellation beyond the
+// covariance mapping's), so 1e-13 is ~1000 ulps of margin.
 template <typename M>
-void ExpectBitEqual(const M& a, const M& b, const char* what) {
-  ASSERT_EQ(a.size(), b.size());
-  EXPECT_EQ(std::memcmp(a.data(), b.data(), sizeof(double) * size_t(a.size())), 0)
-      << what << "\navx2\n" << a << "\nportable\n" << b;
+void ExpectClose(const M& a, const M& b, const char* what) {
+  EXPECT_LE((a - b).norm(), 1e-13 * b.norm()) << what << "\navx2\n" << a << "\nportable\n" << b;
 }
 
 void ExpectSame(const PreintegratedImu& x, const PreintegratedImu& y) {
   EXPECT_EQ(x.num_steps, y.num_steps);
-  ExpectBitEqual(x.dR.matrix(), y.dR.matrix(), "dR");
-  ExpectBitEqual(x.dv, y.dv, "dv");
-  ExpectBitEqual(x.dp, y.dp, "dp");
-  ExpectBitEqual(x.dR_dbg, y.dR_dbg, "dR_dbg");
-  ExpectBitEqual(x.dv_dba, y.dv_dba, "dv_dba");
-  ExpectBitEqual(x.dv_dbg, y.dv_dbg, "dv_dbg");
-  ExpectBitEqual(x.dp_dba, y.dp_dba, "dp_dba");
-  ExpectBitEqual(x.dp_dbg, y.dp_dbg, "dp_dbg");
-  ExpectBitEqual(x.cov, y.cov, "cov");
-  ExpectBitEqual(x.dtheta_dtd, y.dtheta_dtd, "dtheta_dtd");
-  ExpectBitEqual(x.dv_dtd, y.dv_dtd, "dv_dtd");
-  ExpectBitEqual(x.dp_dtd, y.dp_dtd, "dp_dtd");
+  ExpectClose(x.dR.matrix(), y.dR.matrix(), "dR");
+  ExpectClose(x.dv, y.dv, "dv");
+  ExpectClose(x.dp, y.dp, "dp");
+  ExpectClose(x.dR_dbg, y.dR_dbg, "dR_dbg");
+  ExpectClose(x.dv_dba, y.dv_dba, "dv_dba");
+  ExpectClose(x.dv_dbg, y.dv_dbg, "dv_dbg");
+  ExpectClose(x.dp_dba, y.dp_dba, "dp_dba");
+  ExpectClose(x.dp_dbg, y.dp_dbg, "dp_dbg");
+  // Per 3x3 block: the blocks differ in scale by up to ~1e6 (rad vs m).
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      const Eigen::Matrix3d a = x.cov.block<3, 3>(3 * i, 3 * j);
+      const Eigen::Matrix3d b = y.cov.block<3, 3>(3 * i, 3 * j);
+      const double scale = std::sqrt(y.cov.block<3, 3>(3 * i, 3 * i).norm() *
+                                     y.cov.block<3, 3>(3 * j, 3 * j).norm());
+      EXPECT_LE((a - b).norm(), 1e-13 * scale) << "cov block " << i << j;
+    }
+  }
+  // The td derivatives are differences of nearly equal terms (e.g.
+  // dp_dtd = dv - a0 dt - w0 x dp is O(dt^2) while its terms are O(dt)):
+  // relative to the size of the terms.
+  const double s_theta = y.gyro1.norm() + y.gyro0.norm();
+  const double s_v = y.accel1.norm() + y.accel0.norm() + y.gyro0.norm() * y.dv.norm();
+  const double s_p = y.dv.norm() + y.accel0.norm() * y.dt_s + y.gyro0.norm() * y.dp.norm();
+  EXPECT_LE((x.dtheta_dtd - y.dtheta_dtd).norm(), 1e-13 * s_theta) << "dtheta_dtd";
+  EXPECT_LE((x.dv_dtd - y.dv_dtd).norm(), 1e-13 * s_v) << "dv_dtd";
+  EXPECT_LE((x.dp_dtd - y.dp_dtd).norm(), 1e-13 * s_p) << "dp_dtd";
 }
 
 // Random-walk readings on two jittered clocks; gyro_scale sets |w dt| so that
@@ -60,9 +78,9 @@ test::TwoClockStreams RandomStreams(double hz, double gyro_scale, uint64_t seed)
   return s;
 }
 
-TEST(PreintegrationKernel, Avx2AndPortableBuildsAreBitIdentical) {
+TEST(PreintegrationKernel, Avx2AndPortableBuildsAgreeToRounding) {
   if (!internal::PreintegrationAvx2KernelAvailable()) {
-    GTEST_SKIP() << "no AVX2 on this CPU: only the portable kernel runs";
+    GTEST_SKIP() << "no AVX2 + FMA on this CPU: only the portable kernel runs";
   }
   ImuNoiseParams noise;
   noise.accel_noise_density = Vector3d(2e-3, 3e-3, 1.5e-3);
