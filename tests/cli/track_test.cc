@@ -1,6 +1,6 @@
 // `pupiltrack track`: a rendered handheld shot (4 frames at 1920x1080 from
 // `synth --images`), the tracks.csv it writes, --help, --no-gyro-prediction,
-// --mask, and errors.
+// --mask, --second-pass, and errors.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -110,6 +110,43 @@ TEST(CliTrack, HelpAndErrors) {
   const RunResult m = Pupiltrack("track " + Shot().string() + " --mask " + bad_mask.string());
   EXPECT_EQ(m.code, 2) << m.output;
   EXPECT_NE(m.output.find("bad_mask.txt: line 1"), std::string::npos) << m.output;
+}
+
+// --second-pass through the command line: the generator's tracks.csv as the
+// first pass and its truth (camera.csv, points.csv: point = track id) as the
+// "solve" (the second pass's accuracy is tests/tracker/second_pass_test.cc).
+TEST(CliTrack, SecondPass) {
+  const fs::path solve = Shot() / "truth_as_solve";
+  fs::create_directories(solve);
+  fs::copy_file(Shot() / "truth" / "camera.csv", solve / "camera.csv",
+                fs::copy_options::overwrite_existing);
+  fs::copy_file(Shot() / "truth" / "points.csv", solve / "points.csv",
+                fs::copy_options::overwrite_existing);
+  const fs::path out = Shot() / "tracks_second_pass.csv";
+  fs::remove(out);
+  const RunResult r = Pupiltrack("track " + Shot().string() + " --second-pass " + solve.string() +
+                                 " --first-pass " + (Shot() / "tracks.csv").string() + " -o " +
+                                 out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("track: second pass: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("observations re-found"), std::string::npos) << r.output;
+  std::ifstream in(out);
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  EXPECT_EQ(line, "frame,track,u,v");
+  int rows = 0;
+  while (std::getline(in, line)) ++rows;
+  EXPECT_GT(rows, 100);
+
+  // No solve there: an error naming the file.
+  const RunResult e = Pupiltrack("track " + Shot().string() + " --second-pass " +
+                                 (Shot() / "no_such_solve").string() + " --first-pass " +
+                                 (Shot() / "tracks.csv").string() + " -o " + out.string());
+  EXPECT_EQ(e.code, 1) << e.output;
+  EXPECT_NE(e.output.find("no_such_solve/camera.csv"), std::string::npos) << e.output;
+  const RunResult h = Pupiltrack("track --help");
+  EXPECT_NE(h.output.find("--second-pass"), std::string::npos) << h.output;
+  EXPECT_NE(h.output.find("%04d"), std::string::npos) << h.output;
 }
 
 }  // namespace
