@@ -25,6 +25,13 @@ bool TrackOptions::Check(std::string* why) const {
   if (detect_every < 1) return fail("detect_every must be >= 1");
   if (klt_window < 5 || klt_window % 2 == 0) return fail("klt_window must be odd and >= 5");
   if (klt_levels < 0 || klt_levels > 8) return fail("klt_levels must be in [0, 8]");
+  if (klt_window_predicted < 5 || klt_window_predicted % 2 == 0 ||
+      klt_window_predicted > klt_window) {
+    return fail("klt_window_predicted must be odd, >= 5 and <= klt_window");
+  }
+  if (klt_levels_predicted < 0 || klt_levels_predicted > klt_levels) {
+    return fail("klt_levels_predicted must be in [0, klt_levels]");
+  }
   if (!(fb_max_px > 0)) return fail("fb_max_px must be > 0");
   if (template_half < 2 || template_half > 30) return fail("template_half must be in [2, 30]");
   if (!(refine_max_px > 0)) return fail("refine_max_px must be > 0");
@@ -189,7 +196,7 @@ void FeatureTracker::AddFrame(long long frame, const float* grey, const FrameGeo
 
   if (!m.tracks.empty()) {
     const size_t n = m.tracks.size();
-    std::vector<cv::Point2f> p0(n), p1(n), pb(n), pred(n);
+    std::vector<cv::Point2f> p0(n), p1, pb, pred(n);
     const bool predict = opt.gyro_prediction && rot_known;
     if (predict) m.stats.gyro_prediction_used = true;
     m.fs.tracked = int(n);
@@ -203,20 +210,60 @@ void FeatureTracker::AddFrame(long long frame, const float* grey, const FrameGeo
                          *geometry->R_Bprev_B, opt.prediction_depth_m, uv, &pr)) {
         pr = uv;
       }
-      p1[i] = cv::Point2f(float(pr.x()), float(pr.y()));
-      pred[i] = p1[i];
+      pred[i] = cv::Point2f(float(pr.x()), float(pr.y()));
     }
     std::vector<uint8_t> st1, st2;
     std::vector<float> err;
     const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01);
-    cv::calcOpticalFlowPyrLK(m.prev_pyr, m.cur_pyr, p0, p1, st1, err, win, opt.klt_levels, crit,
-                             cv::OPTFLOW_USE_INITIAL_FLOW);
-    // Backward from the forward result, started where the prediction's
-    // offset predicts it (p1 - (pred - p0)), not at p0 itself (which would
-    // let the backward pass agree trivially).
-    for (size_t i = 0; i < n; ++i) pb[i] = p1[i] - (pred[i] - p0[i]);
-    cv::calcOpticalFlowPyrLK(m.cur_pyr, m.prev_pyr, p1, pb, st2, err, win, opt.klt_levels, crit,
-                             cv::OPTFLOW_USE_INITIAL_FLOW);
+    // Forward from the prediction, then backward from the forward result,
+    // started where the prediction's offset predicts it (p1 - (pred - p0)),
+    // not at p0 itself (which would let the backward pass agree trivially).
+    auto klt = [&](const std::vector<cv::Point2f>& from, std::vector<cv::Point2f>* fwd,
+                   std::vector<cv::Point2f>* bwd, std::vector<uint8_t>* s1,
+                   std::vector<uint8_t>* s2, const std::vector<cv::Point2f>& start, int window,
+                   int levels) {
+      const cv::Size w(window, window);
+      *fwd = start;
+      cv::calcOpticalFlowPyrLK(m.prev_pyr, m.cur_pyr, from, *fwd, *s1, err, w, levels, crit,
+                               cv::OPTFLOW_USE_INITIAL_FLOW);
+      bwd->resize(from.size());
+      for (size_t i = 0; i < from.size(); ++i) (*bwd)[i] = (*fwd)[i] - (start[i] - from[i]);
+      cv::calcOpticalFlowPyrLK(m.cur_pyr, m.prev_pyr, *fwd, *bwd, *s2, err, w, levels, crit,
+                               cv::OPTFLOW_USE_INITIAL_FLOW);
+    };
+    auto fb_ok = [&](size_t i) {
+      return st1[i] && st2[i] &&
+             std::hypot(double(pb[i].x - p0[i].x), double(pb[i].y - p0[i].y)) <= opt.fb_max_px;
+    };
+    const int win_fast = opt.klt_window_predicted, levels_fast = opt.klt_levels_predicted;
+    const bool fast = predict && (win_fast != opt.klt_window || levels_fast != opt.klt_levels);
+    klt(p0, &p1, &pb, &st1, &st2, pred, fast ? win_fast : opt.klt_window,
+        fast ? levels_fast : opt.klt_levels);
+    if (fast) {
+      // Those the small search lost, or whose backward track missed: again
+      // with the full window and levels.
+      std::vector<size_t> retry;
+      for (size_t i = 0; i < n; ++i) {
+        const bool leaves = !m.Allowed(Eigen::Vector2d(pred[i].x, pred[i].y));  // ends anyway
+        if (!leaves && !fb_ok(i)) retry.push_back(i);
+      }
+      if (!retry.empty()) {
+        std::vector<cv::Point2f> q0(retry.size()), qs(retry.size()), q1, qb;
+        std::vector<uint8_t> r1, r2;
+        for (size_t j = 0; j < retry.size(); ++j) {
+          q0[j] = p0[retry[j]];
+          qs[j] = pred[retry[j]];
+        }
+        klt(q0, &q1, &qb, &r1, &r2, qs, opt.klt_window, opt.klt_levels);
+        for (size_t j = 0; j < retry.size(); ++j) {
+          const size_t i = retry[j];
+          p1[i] = q1[j];
+          pb[i] = qb[j];
+          st1[i] = r1[j];
+          st2[i] = r2[j];
+        }
+      }
+    }
     // Reference refinement, in parallel over features.
     std::vector<AlignResult> al(n);
     std::vector<int> verdict(n, 0);  // 0 ok, 1 klt, 2 fb, 3 appearance, 4 border
@@ -231,9 +278,7 @@ void FeatureTracker::AddFrame(long long frame, const float* grey, const FrameGeo
           verdict[size_t(i)] = 1;
           continue;
         }
-        const double fb = std::hypot(double(pb[size_t(i)].x - p0[size_t(i)].x),
-                                     double(pb[size_t(i)].y - p0[size_t(i)].y));
-        if (!(fb <= opt.fb_max_px)) {
+        if (!fb_ok(size_t(i))) {
           verdict[size_t(i)] = 2;
           continue;
         }

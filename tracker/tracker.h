@@ -107,6 +107,12 @@ struct TrackOptions {
   // fits any pair that moves along its epipolar line, so neither the
   // verification nor the solve can tell its outliers.
   int min_track_length = 3;
+  // KLT in a frame with the gyro prediction (it starts close): this window
+  // and these levels first; a feature that search loses, or whose backward
+  // track misses, is tracked again with klt_window and klt_levels. Equal to
+  // those: one search as without the prediction.
+  int klt_window_predicted = 15;
+  int klt_levels_predicted = 2;
 
   bool Check(std::string* why = nullptr) const;
 };
