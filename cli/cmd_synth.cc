@@ -28,6 +28,7 @@ struct SynthArgs {
   double exposure_tstop = 0.0;
   double noise_px = 0.3;
   double outliers = 0.02;
+  double imu_noise_scale = 1.0;
 };
 
 std::string ScenarioList() {
@@ -82,6 +83,11 @@ void Setup(CLI::App& app) {
   cmd->add_option("--outliers", args->outliers,
                   "share of gross outliers in tracks.csv (5-50 px offsets; default 0.02)")
       ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--imu-noise-scale", args->imu_noise_scale,
+                  "multiplies the accelerometer and gyro white-noise densities and bias random "
+                  "walks of the default MEMS class (docs/datasets_synth.md), to test a solve "
+                  "whose assumed noise is off (default 1)")
+      ->check(CLI::Range(0.01, 100.0));
   cmd->add_flag("--images", args->images,
                 "also render the plate to images/frame_%06d.png through the exact lens");
   cmd->add_option("--motion-blur", args->motion_blur,
@@ -113,6 +119,10 @@ void Setup(CLI::App& app) {
     options.dropped_bursts_carry_over = args->carry_over;
     options.tracks.noise_px = args->noise_px;
     options.tracks.outlier_fraction = args->outliers;
+    options.imu.accel_noise_density *= args->imu_noise_scale;
+    options.imu.gyro_noise_density *= args->imu_noise_scale;
+    options.imu.accel_bias_rw *= args->imu_noise_scale;
+    options.imu.gyro_bias_rw *= args->imu_noise_scale;
     std::string why;
     if (!options.Check(&why)) pt::cli::Fail("synth", why, 2);
 

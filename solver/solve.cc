@@ -198,6 +198,71 @@ MarginalCovarianceResult MarginalCovariance(ceres::Problem* problem,
   return r;
 }
 
+// The inertial windows of the solve: between consecutive solved frames
+// prev < k, the frame windows prev..k-1 composed (ComposePreintegrated);
+// left out when a frame window in between is not covered.
+struct SolveWindow {
+  int prev = 0, k = 0;
+  PreintegratedImu pim;
+};
+std::vector<SolveWindow> SolveWindows(const SolveState& s, const FrameWindows& win) {
+  std::vector<SolveWindow> out;
+  const int nf = int(s.frame_valid.size());
+  int prev = -1;
+  for (int k = 0; k < nf; ++k) {
+    if (!s.frame_valid[k]) continue;
+    if (prev >= 0) {
+      bool covered = true;
+      SolveWindow w{prev, k, {}};
+      for (int m = prev; m < k; ++m) {
+        if (!win.valid[m]) {
+          covered = false;
+          break;
+        }
+        w.pim = (m == prev) ? win.pim[m] : ComposePreintegrated(w.pim, win.pim[m]);
+      }
+      if (covered) out.push_back(std::move(w));
+    }
+    prev = k;
+  }
+  return out;
+}
+
+// Chi-square of the inertial residuals at the current state, split into the
+// rotation rows (gyro noise) and the velocity / position rows (accelerometer
+// noise): per window, r = the raw preintegration residual (9), Sigma = its
+// covariance, chi2_th = r_th^T Sigma_th^-1 r_th, chi2_vp = r_vp^T Sigma_vp^-1
+// r_vp with the marginal blocks (docs/solver.md "IMU noise from the
+// residuals").
+struct ImuChi2 {
+  double th = 0, vp = 0;
+  int windows = 0;
+};
+ImuChi2 InertialChi2(const SolverInput& in, const SolveOptions& opt, const SolveState& s) {
+  ImuChi2 c;
+  const FrameWindows win = PreintegrateFrameWindows(in, opt.imu_noise, s.td_s, s.bias);
+  for (const SolveWindow& w : SolveWindows(s, win)) {
+    const SE3d Ti = SE3d::FromData(s.T_W_B[w.prev].data());
+    const SE3d Tj = SE3d::FromData(s.T_W_B[w.k].data());
+    const auto& b = s.bias[w.prev];
+    Eigen::Matrix<double, 9, 1> r;
+    if (!PreintegrationResidual<double>(w.pim, GravityW(), Ti.so3(), Ti.translation(),
+                                        Eigen::Vector3d(s.v_W[w.prev].data()), Tj.so3(),
+                                        Tj.translation(), Eigen::Vector3d(s.v_W[w.k].data()),
+                                        Eigen::Vector3d(b[0], b[1], b[2]),
+                                        Eigen::Vector3d(b[3], b[4], b[5]), 0.0, &r)) {
+      continue;
+    }
+    const Eigen::LLT<Eigen::Matrix3d> lth(w.pim.cov.topLeftCorner<3, 3>());
+    const Eigen::LLT<Eigen::Matrix<double, 6, 6>> lvp(w.pim.cov.bottomRightCorner<6, 6>());
+    if (lth.info() != Eigen::Success || lvp.info() != Eigen::Success) continue;
+    c.th += r.head<3>().dot(lth.solve(r.head<3>()));
+    c.vp += r.tail<6>().dot(lvp.solve(r.tail<6>()));
+    ++c.windows;
+  }
+  return c;
+}
+
 struct BaOutcome {
   int iterations = 0;
   double cost = 0;
@@ -280,43 +345,26 @@ BaOutcome BundleAdjust(const SolverInput& in, const SolveOptions& opt, double si
   bool any_imu = false;
   double* td = &s->td_s;
   if (opt.use_imu) {
-    int prev = -1;
-    for (int k = first; k <= last; ++k) {
-      if (!s->frame_valid[k]) continue;
-      if (prev >= 0) {
-        // Windows prev -> k: compose the frame windows in between.
-        bool covered = true;
-        PreintegratedImu pim;
-        for (int m = prev; m < k; ++m) {
-          if (!win.valid[m]) {
-            covered = false;
-            break;
-          }
-          pim = (m == prev) ? win.pim[m] : ComposePreintegrated(pim, win.pim[m]);
-        }
-        if (covered) {
-          ceres::CostFunction* imu_cost = nullptr;
-          ceres::CostFunction* rw_cost = nullptr;
-          try {
-            imu_cost = ImuPreintegrationCost::Create(pim, GravityW(), td_lin);
-            rw_cost = ImuBiasRandomWalkCost::Create(pim.bias_rw_cov);
-          } catch (const std::exception& e) {
-            delete imu_cost;
-            warnings->push_back("frame " + std::to_string(in.frames[prev].frame) +
-                                ": IMU window skipped (" + e.what() + ")");
-          }
-          if (imu_cost && rw_cost) {
-            add_pose(prev);
-            add_pose(k);
-            problem.AddResidualBlock(imu_cost, nullptr, s->T_W_B[prev].data(), s->v_W[prev].data(),
-                                     s->bias[prev].data(), s->T_W_B[k].data(), s->v_W[k].data(),
-                                     td);
-            problem.AddResidualBlock(rw_cost, nullptr, s->bias[prev].data(), s->bias[k].data());
-            any_imu = true;
-          }
-        }
+    for (const SolveWindow& w : SolveWindows(*s, win)) {
+      ceres::CostFunction* imu_cost = nullptr;
+      ceres::CostFunction* rw_cost = nullptr;
+      try {
+        imu_cost = ImuPreintegrationCost::Create(w.pim, GravityW(), td_lin);
+        rw_cost = ImuBiasRandomWalkCost::Create(w.pim.bias_rw_cov);
+      } catch (const std::exception& e) {
+        delete imu_cost;
+        warnings->push_back("frame " + std::to_string(in.frames[w.prev].frame) +
+                            ": IMU window skipped (" + e.what() + ")");
       }
-      prev = k;
+      if (imu_cost && rw_cost) {
+        add_pose(w.prev);
+        add_pose(w.k);
+        problem.AddResidualBlock(imu_cost, nullptr, s->T_W_B[w.prev].data(),
+                                 s->v_W[w.prev].data(), s->bias[w.prev].data(),
+                                 s->T_W_B[w.k].data(), s->v_W[w.k].data(), td);
+        problem.AddResidualBlock(rw_cost, nullptr, s->bias[w.prev].data(), s->bias[w.k].data());
+        any_imu = true;
+      }
     }
   }
   if (any_imu) {
@@ -522,6 +570,14 @@ Result<SolveResult> SolveLoaded(const SolverInput& in, const SolveOptions& opt) 
   t0 = Clock::now();
   BaOutcome last;
   for (int round = 0; round < std::max(1, opt.outlier_rounds); ++round) {
+    if (opt.use_imu) {
+      const ImuChi2 c = InertialChi2(in, opt, s);
+      if (c.windows > 0) {
+        Progress(opt, "IMU chi2 per window: rotation " + std::to_string(c.th / c.windows) +
+                          ", velocity/position " + std::to_string(c.vp / c.windows) + " (" +
+                          std::to_string(c.windows) + " windows)");
+      }
+    }
     ComputeResiduals(in, s, &r, &ok);
     std::vector<double> axis;
     axis.reserve(2 * no);

@@ -1,0 +1,281 @@
+// Issue-5 accuracy targets on the synthetic scenarios other than handheld
+// (handheld: handheld_test.cc, handheld_seeds_test.cc), at test size, seed 1,
+// the generator's default noise (0.3 px tracks, 2 % outliers, MEMS-class
+// IMU). Each shot is generated here with pt_synth and solved once; truth is
+// read only by this test, through pt_eval (the scorer of `pupiltrack eval`).
+//
+// Asserted, per scenario (issue 5 section 4):
+// - every frame solved, finite outputs;
+// - inlier reprojection RMS within 15 % of the track noise sigma;
+// - position RMSE (translation + yaw aligned): focus_pull <= 2 mm, nodal_pan
+//   <= 5 mm, dolly <= 0.15 % of the distance travelled;
+// - consistency: scale, td and first-frame bias errors within 3 reported
+//   sigmas (scale only where the path spans a plane or a line >= 5 cm);
+// - focus_pull: the default at least 2x more accurate in position than
+//   --no-pupil-shift and than --fixed-focus;
+// - low_texture: through the sparse stretch (frames with fewer than a tenth of
+//   the busiest frame's tracks) position within 1 cm and rotation within 0.05
+//   deg (rotation: see below).
+// Rotation. The 0.02 deg target is read as the orientation error once the
+// gauge the solve leaves free (yaw) is removed. That error is then the tilt
+// (the gravity direction in the camera), and the accelerometer cannot
+// separate tilt from its own horizontal turn-on bias unless the motion turns
+// the body against gravity: with the generator's bias (0.02 m/s^2 per axis,
+// 0.117 deg of tilt) the solve reports tilt sigmas of 0.10-0.15 deg on dolly
+// and focus_pull, where no estimator can reach 0.02 deg (docs/solver.md).
+// What is asserted instead: the tilt error within 3 reported tilt sigmas, and
+// the rotations right to 0.02 deg once one constant rotation is removed
+// (AlignMode::kRigidFromRotations: the shape of the rotation track).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "datasets_synth/synth.h"
+#include "eval/eval.h"
+#include "solver/align.h"
+#include "solver/outputs.h"
+#include "solver/solve.h"
+
+namespace pt {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+struct Solved {
+  std::string shot, out;
+  SolverInput input;
+  SolveResult result;
+  eval::EvalResult ev;      // eval's default alignment (yaw from the positions)
+  eval::EvalResult ev_rot;  // yaw from the rotations (the rotation figures)
+  nlohmann::json params;
+};
+
+std::string ScratchDir(const std::string& name) {
+  return std::string(PT_BINARY_DIR) + "/test_scratch/solver_scenario_" + name;
+}
+
+// Generates `scenario` with `frames` frames (0: its default) once and solves
+// it with the flags applied to `opt` (cached per key).
+const Solved& SolveScenario(const std::string& scenario, int frames, const std::string& flag) {
+  static std::map<std::string, std::unique_ptr<Solved>> cache;
+  const std::string key = scenario + "_" + std::to_string(frames) + (flag.empty() ? "" : "_") + flag;
+  auto it = cache.find(key);
+  if (it != cache.end()) return *it->second;
+  auto s = std::make_unique<Solved>();
+  s->shot = ScratchDir(scenario + "_" + std::to_string(frames)) + "/shot";
+  s->out = ScratchDir(key) + "/out";
+  if (!std::filesystem::exists(s->shot + "/truth/params.json")) {
+    synth::SynthOptions so;
+    so.scenario = scenario;
+    so.seed = 1;
+    so.frames = frames;
+    std::filesystem::remove_all(s->shot);
+    const Status gs = synth::GenerateSynthShot(so, s->shot);
+    if (!gs.ok()) throw std::runtime_error(gs.error());
+  }
+  std::ifstream pf(s->shot + "/truth/params.json");
+  s->params = nlohmann::json::parse(pf);
+  SolveOptions opt;
+  opt.num_threads = 2;
+  if (flag == "no-pupil-shift") opt.pupil_shift = false;
+  if (flag == "fixed-focus") opt.fixed_focus = true;
+  auto r = SolveShot(s->shot, opt, &s->input);
+  if (!r.ok()) throw std::runtime_error(r.error());
+  s->result = r.value();
+  const Status ws = WriteSolveOutputs(s->out, s->input, s->result, opt);
+  if (!ws.ok()) throw std::runtime_error(ws.error());
+  auto ev = eval::EvaluateSolve(s->shot, s->out, eval::EvalOptions{});
+  if (!ev.ok()) throw std::runtime_error(ev.error());
+  s->ev = ev.value();
+  eval::EvalOptions rot_opt;
+  rot_opt.min_spread_m = 1e9;  // AlignAndScore then takes the yaw from the rotations
+  auto ev_rot = eval::EvaluateSolve(s->shot, s->out, rot_opt);
+  if (!ev_rot.ok()) throw std::runtime_error(ev_rot.error());
+  s->ev_rot = ev_rot.value();
+  std::cerr << key << ": RMS " << s->result.rms_px << " px, position RMSE "
+            << s->ev.position_rmse_m * 1e3 << " mm (path " << s->ev.path_length_m
+            << " m), rotation RMSE " << s->ev.rotation_rmse_deg << " deg (yaw from rotations "
+            << s->ev_rot.rotation_rmse_deg << "), tilt "
+            << s->ev.gravity_rmse_deg << " deg (sigma " << s->result.tilt_sigma_rad * kRadToDeg
+            << ")\n";
+  return *(cache[key] = std::move(s));
+}
+
+bool FileHasNonFinite(const std::string& path) {
+  std::ifstream f(path);
+  std::string s((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  for (const char* bad : {"nan", "NaN", "inf", "Inf"}) {
+    if (s.find(bad) != std::string::npos) return true;
+  }
+  return false;
+}
+
+// The checks every IMU-aided default solve must pass.
+void CheckCommon(const Solved& s) {
+  SCOPED_TRACE(s.shot);
+  for (const char* f : {"camera.csv", "points.csv", "report.json"}) {
+    EXPECT_FALSE(FileHasNonFinite(s.out + "/" + f)) << f;
+  }
+  EXPECT_EQ(s.ev.matched_frames, int(s.input.frames.size()));
+  const double sigma = s.params["tracks"]["sigma_px"].get<double>();
+  EXPECT_NEAR(s.result.rms_px, sigma, 0.15 * sigma);
+
+  // Rotation: tilt within 3 reported sigmas; the shape to 0.02 deg.
+  const double tilt_sigma_deg = s.result.tilt_sigma_rad * kRadToDeg;
+  EXPECT_GT(tilt_sigma_deg, 0.0);
+  EXPECT_LE(s.ev.gravity_rmse_deg, 3.0 * tilt_sigma_deg);
+  auto est = ReadCameraCsv(s.out + "/camera.csv");
+  auto truth = ReadCameraCsv(s.shot + "/truth/camera.csv");
+  ASSERT_TRUE(est.ok() && truth.ok());
+  const TrajectoryScore rig = AlignAndScore(*est, *truth, AlignMode::kRigidFromRotations);
+  std::cerr << "  rotation RMSE after removing one constant rotation " << rig.rotation_rmse_deg
+            << " deg\n";
+  EXPECT_LE(rig.rotation_rmse_deg, 0.02);
+
+  // Consistency with the reported uncertainties.
+  ASSERT_TRUE(s.result.covariance_ok);
+  ASSERT_TRUE(s.ev.td_error_s.has_value());
+  std::cerr << "  td error " << *s.ev.td_error_s * 1e3 << " ms (sigma "
+            << s.result.td_sigma_s * 1e3 << ")\n";
+  EXPECT_GT(s.result.td_sigma_s, 0.0);
+  EXPECT_LE(std::abs(*s.ev.td_error_s), 3.0 * s.result.td_sigma_s);
+  if (s.ev.scale_error.has_value()) {
+    std::cerr << "  scale error " << *s.ev.scale_error << " (sigma " << s.result.scale_sigma_rel
+              << ")\n";
+    EXPECT_GT(s.result.scale_sigma_rel, 0.0);
+    EXPECT_LE(std::abs(*s.ev.scale_error), 3.0 * s.result.scale_sigma_rel);
+  }
+  const auto ba = s.params["imu"]["accel"]["bias_initial"];
+  const auto bg = s.params["imu"]["gyro"]["bias_initial"];
+  const auto& b = s.result.state.bias[0];
+  for (int i = 0; i < 3; ++i) {
+    std::cerr << "  b_a[" << i << "] err " << b[i] - ba[i].get<double>() << " (sigma "
+              << s.result.bias_sigma[i] << "), b_g[" << i << "] err "
+              << b[3 + i] - bg[i].get<double>() << " (sigma " << s.result.bias_sigma[3 + i]
+              << ")\n";
+    EXPECT_LE(std::abs(b[i] - ba[i].get<double>()), 3.0 * s.result.bias_sigma[i]) << i;
+    EXPECT_LE(std::abs(b[3 + i] - bg[i].get<double>()), 3.0 * s.result.bias_sigma[3 + i]) << i;
+  }
+}
+
+// Test sizes: dolly at 48 frames (2 s of its 4; the 96-frame figures are in
+// docs/scenario_table.md), the others at their defaults: low_texture needs
+// its whole pan onto the wall and back, and focus_pull its whole pull (at 48
+// frames, half the pull, --no-pupil-shift is only 1.36x worse: 0.41 against
+// 0.55 mm; at 96 frames 2.5x).
+TEST(ScenarioSolve, Dolly) {
+  const Solved& s = SolveScenario("dolly", 48, "");
+  CheckCommon(s);
+  EXPECT_LE(s.ev.position_rmse_m, 0.0015 * s.ev.path_length_m);
+}
+
+TEST(ScenarioSolve, NodalPan) {
+  const Solved& s = SolveScenario("nodal_pan", 0, "");
+  CheckCommon(s);
+  EXPECT_LE(s.ev.position_rmse_m, 5e-3);
+}
+
+TEST(ScenarioSolve, FocusPull) {
+  const Solved& s = SolveScenario("focus_pull", 0, "");
+  CheckCommon(s);
+  EXPECT_LE(s.ev.position_rmse_m, 2e-3);
+}
+
+TEST(ScenarioSolve, FocusPullPupilShiftAndFocusPay) {
+  const Solved& def = SolveScenario("focus_pull", 0, "");
+  const Solved& nps = SolveScenario("focus_pull", 0, "no-pupil-shift");
+  const Solved& ff = SolveScenario("focus_pull", 0, "fixed-focus");
+  std::cerr << "focus_pull position RMSE: default " << def.ev.position_rmse_m * 1e3
+            << " mm, --no-pupil-shift " << nps.ev.position_rmse_m * 1e3 << " mm, --fixed-focus "
+            << ff.ev.position_rmse_m * 1e3 << " mm\n";
+  EXPECT_LE(2.0 * def.ev.position_rmse_m, nps.ev.position_rmse_m);
+  EXPECT_LE(2.0 * def.ev.position_rmse_m, ff.ev.position_rmse_m);
+}
+
+TEST(ScenarioSolve, LowTextureSparseStretch) {
+  const Solved& s = SolveScenario("low_texture", 0, "");
+  CheckCommon(s);
+  // The sparse stretch from the shot's own tracks (not truth).
+  std::map<long long, int> count;
+  for (const auto& o : s.input.observations) ++count[s.input.frames[o.frame_index].frame];
+  int busiest = 0;
+  for (const auto& [f, n] : count) busiest = std::max(busiest, n);
+  int n_sparse = 0;
+  double rot_max = 0, pos_max = 0;
+  for (const auto& e : s.ev.per_frame) {
+    auto it = count.find(e.frame);
+    if (it != count.end() && it->second >= 0.1 * busiest) continue;
+    ++n_sparse;
+    pos_max = std::max(pos_max, e.position_m);
+  }
+  for (const auto& e : s.ev_rot.per_frame) {
+    auto it = count.find(e.frame);
+    if (it != count.end() && it->second >= 0.1 * busiest) continue;
+    rot_max = std::max(rot_max, e.rotation_deg);
+  }
+  std::cerr << "low_texture sparse stretch: " << n_sparse << " frames, max rotation error "
+            << rot_max << " deg, max position error " << pos_max * 1e3 << " mm\n";
+  ASSERT_GE(n_sparse, 10);  // the scenario has a sparse stretch at all
+  EXPECT_LE(pos_max, 0.01);
+  EXPECT_LE(rot_max, 0.05);
+}
+
+// IMU noise mismatch (issue 5 section 2): the shot's accelerometer and gyro
+// white-noise densities and bias random walks are K times the MEMS class the
+// solve assumes (SolveOptions::imu_noise left at its default). The accuracy
+// targets of handheld must hold for K = 3 and 1/3: position RMSE <= 2 mm,
+// inlier RMS within 15 % of the track noise, td within 0.5 ms, rotations'
+// shape to 0.02 deg. (The reported sigmas assume the default noise, so at K =
+// 3 they are too small: the consistency checks are printed, not asserted;
+// docs/solver.md.)
+class ImuNoiseMismatch : public ::testing::TestWithParam<double> {};
+
+TEST_P(ImuNoiseMismatch, HandheldStaysWithinTargets) {
+  const double k = GetParam();
+  const std::string dir = ScratchDir("handheld_imu_noise_x" + std::to_string(k));
+  synth::SynthOptions so;
+  so.scenario = "handheld";
+  so.seed = 1;
+  so.imu.accel_noise_density *= k;
+  so.imu.gyro_noise_density *= k;
+  so.imu.accel_bias_rw *= k;
+  so.imu.gyro_bias_rw *= k;
+  std::filesystem::remove_all(dir);
+  const Status gs = synth::GenerateSynthShot(so, dir + "/shot");
+  ASSERT_TRUE(gs.ok()) << gs.error();
+  SolveOptions opt;
+  opt.num_threads = 2;
+  SolverInput input;
+  auto r = SolveShot(dir + "/shot", opt, &input);
+  ASSERT_TRUE(r.ok()) << r.error();
+  ASSERT_TRUE(WriteSolveOutputs(dir + "/out", input, r.value(), opt).ok());
+  auto ev = eval::EvaluateSolve(dir + "/shot", dir + "/out", eval::EvalOptions{});
+  ASSERT_TRUE(ev.ok()) << ev.error();
+  auto est = ReadCameraCsv(dir + "/out/camera.csv");
+  auto truth = ReadCameraCsv(dir + "/shot/truth/camera.csv");
+  ASSERT_TRUE(est.ok() && truth.ok());
+  const TrajectoryScore rig = AlignAndScore(*est, *truth, AlignMode::kRigidFromRotations);
+  std::cerr << "IMU noise x" << k << ": position RMSE " << ev->position_rmse_m * 1e3
+            << " mm, rotation RMSE " << ev->rotation_rmse_deg << " deg (tilt "
+            << ev->gravity_rmse_deg << ", sigma " << r->tilt_sigma_rad * kRadToDeg << "; shape "
+            << rig.rotation_rmse_deg << "), td error " << ev->td_error_s.value_or(0) * 1e3
+            << " ms (sigma " << r->td_sigma_s * 1e3 << "), RMS " << r->rms_px << " px\n";
+  EXPECT_EQ(ev->matched_frames, int(input.frames.size()));
+  EXPECT_LE(ev->position_rmse_m, 2e-3);
+  EXPECT_NEAR(r->rms_px, so.tracks.noise_px, 0.15 * so.tracks.noise_px);
+  ASSERT_TRUE(ev->td_error_s.has_value());
+  EXPECT_LE(std::abs(*ev->td_error_s), 0.5e-3);
+  EXPECT_LE(rig.rotation_rmse_deg, 0.02);
+}
+
+INSTANTIATE_TEST_SUITE_P(ThreeTimesEitherWay, ImuNoiseMismatch, ::testing::Values(3.0, 1.0 / 3.0));
+
+}  // namespace
+}  // namespace pt
