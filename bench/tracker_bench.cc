@@ -5,10 +5,14 @@
 // gyro prediction and geometric verification (the rotation between frames
 // from the scenario's body truth; the cameras from the shot's lens files).
 // Not included: PNG decoding and the vignetting division (TrackShot does
-// those; see docs/tracker.md for the end-to-end figure).
+// those; see docs/tracker.md for the end-to-end figure). Counters: fps (wall),
+// features per frame, and cpu_ms_per_frame (CPU of all the process's
+// threads per frame).
 //
 //   build*/bench/bench_tracker
 #include <benchmark/benchmark.h>
+
+#include <sys/resource.h>
 
 #include <filesystem>
 #include <memory>
@@ -68,11 +72,20 @@ const Sequence& Frames() {
   return *seq;
 }
 
+// CPU seconds of the whole process (all threads: OpenCV's workers too).
+double ProcessCpuSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 void BM_TrackSequence1080p(benchmark::State& state) {
   const Sequence& s = Frames();
   pt::tracker::TrackOptions opt;
   opt.gyro_prediction = state.range(0) != 0;
   long long frames = 0, obs = 0;
+  const double cpu0 = ProcessCpuSeconds();
   for (auto _ : state) {
     pt::tracker::FeatureTracker tracker(s.width, s.height, opt);
     std::vector<pt::tracker::TrackObservation> out;
@@ -89,6 +102,9 @@ void BM_TrackSequence1080p(benchmark::State& state) {
   }
   state.counters["fps"] = benchmark::Counter(double(frames), benchmark::Counter::kIsRate);
   state.counters["features_per_frame"] = double(obs) / double(frames);
+  // All threads' CPU per frame: the figure a loaded machine cannot blur
+  // (wall time there depends on the other jobs).
+  state.counters["cpu_ms_per_frame"] = 1e3 * (ProcessCpuSeconds() - cpu0) / double(frames);
 }
 BENCHMARK(BM_TrackSequence1080p)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();
 
