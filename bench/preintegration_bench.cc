@@ -1,8 +1,11 @@
 // IMU preintegration speed. "per_sample" = time per input sample (accel and
 // gyro samples both counted; the two-clock mode makes about one step per
-// sample). Target: < 100 ns per sample with covariance.
+// sample). Target: < 100 ns per sample with covariance (the two-clock mode;
+// it runs the vector kernel of imu/preintegration.cc, AVX2 + FMA when the
+// CPU has them). On the shared machine use the median of repetitions:
 //
-//   build-*/bench/bench_preintegration
+//   build-*/bench/bench_preintegration --benchmark_filter=TwoClock
+//       --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include <cmath>
