@@ -33,13 +33,50 @@
 // 5. W = G rotated so that g_G maps to (0, 0, -9.80665); b_a into the state
 //    (b_g = 0, td = 0).
 //
-// Vision only (--no-imu): the gyro is not used. Rotations seeded by chaining
-// frame-to-frame rotations from the bearings of common tracks (Wahba / Kabsch:
-// R_{k,k+1} maximises sum d_k . R d_{k+1}, translation neglected; two
-// reweighting rounds drop bearings beyond 3x the median angle), then stage A
-// with a free rotation correction per frame (R_k Exp(phi_k), phi_first = 0:
-// InitRayRotCost), i.e. a bundle adjustment over rays. W = the first body
-// frame, scale from the depth prior (the bundle adjustment holds it).
+// Vision only (--no-imu): the gyro is not used.
+// 1. Rotation chain: frame-to-frame rotations from the bearings of common
+//    tracks (Wahba / Kabsch: R_{k,k+1} maximises sum d_k . R d_{k+1},
+//    translation neglected; two reweighting rounds drop bearings beyond 3x
+//    the median angle). Only a local guess: it absorbs the translation flow
+//    (dolly: 15 deg over the shot), so it seeds relative rotations between
+//    nearby frames, never the trajectory.
+// 2. Incremental seed (VisionSeed, structure from motion, central
+//    approximation in the epipolar step, exact rays elsewhere):
+//    a. Pair: frames (a, a + s), s in 1, 2, 3, 5, 8, ... (x1.5), >= 20 common
+//       tracks; parallax = median bearing angle left after the pair's Wahba
+//       rotation; score = n min(parallax / 2 deg, 1). Below
+//       max(20 sigma / f_px, 0.05 deg) there is no parallax to start from
+//       (nodal pan): positions seeded at zero (the former seed, warning).
+//    b. Relative pose: epipolar residual (EpipolarCost: d_a . (t x R d_b)
+//       normalised to an angle; t on the unit sphere; Huber) refined from
+//       the chain's and the pair's Wahba rotation and the two rotations of
+//       the linear 8-point essential matrix, each with t = the linear
+//       solution for that rotation and the three axes; of every refined
+//       solution both signs of t are tested for cheirality (>= 90 % of the
+//       points in front of both frames); the lowest cost wins. Starting from
+//       the chain's rotation alone converged to the wrong sign of t on
+//       handheld (the rotation-translation ambiguity).
+//    c. Points triangulated (midpoint over the rays of the model's frames,
+//       widest ray angle >= max(10 sigma / f_px, 0.1 deg), in front of
+//       every ray); bundle adjustment (SeedRayCost: d x normalize(P - o),
+//       world points, Huber; frame a fixed).
+//    d. Repeatedly the frame seeing the most triangulated points (>= 6) is
+//       resected: rotation = nearest model frame's times the chain's
+//       relative rotation, position linear given it, then pose refinement;
+//       new points triangulated; a bundle adjustment whenever the model grew
+//       by a fifth. Frames never reached take the chain's rotation and the
+//       nearest model frame's position.
+//    e. Into the first body frame, scaled so that the median observation
+//       depth is default_depth_m (the depth prior's scale); rho along each
+//       track's first ray from its point (1 / default_depth_m if none).
+// 3. Stage A with a free rotation correction per frame (R_k Exp(phi_k),
+//    phi_first = 0: InitRayRotCost), i.e. a ray bundle adjustment from that
+//    seed. W = the first body frame, scale from the depth prior (the final
+//    solve holds the first-to-last distance).
+// Measured (seed 1, default noise, final solve, eval's similarity
+// alignment): handheld 0.006 deg / 0.66 mm, dolly 0.003 deg / 0.28 mm,
+// focus_pull 0.010 deg / 0.46 mm (was 3.7 deg, 15 deg, 0.008 deg); nodal_pan
+// unchanged (rotation-only seed).
 #pragma once
 
 #include <array>
@@ -63,6 +100,7 @@ struct InitReport {
   double scale = 0;           // stage-B scale of the vision positions
   Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();  // m/s^2, body
   bool joint_rejected = false;  // stage C failed the quality check
+  std::string vision_seed;       // --no-imu: how the positions were seeded
   std::vector<std::string> warnings;
 };
 
