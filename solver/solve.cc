@@ -1,6 +1,8 @@
 #include "solver/solve.h"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/SparseCholesky>
+#include <unordered_map>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -89,14 +91,32 @@ MarginalCovarianceResult MarginalCovariance(ceres::Problem* problem,
     r.offset[b] = nc;
     nc += problem->ParameterBlockTangentSize(b);
   }
-  const int n = crs.num_cols;
   const int np = int(points.size());
-  // Accumulate A (dense nc x nc), per landmark C_j (3x3) and B_j (sparse rows).
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(nc, nc);
+  // Block structure of the others: column -> block.
+  const int nb = int(others.size());
+  std::vector<int> blk_off(nb), blk_dim(nb), col_blk(nc);
+  for (int b = 0; b < nb; ++b) {
+    blk_off[b] = r.offset[others[b]];
+    blk_dim[b] = problem->ParameterBlockTangentSize(others[b]);
+    for (int i = 0; i < blk_dim[b]; ++i) col_blk[blk_off[b] + i] = b;
+  }
+  // S kept by blocks (upper triangle, a <= b): S stays sparse (a frame
+  // couples to its IMU neighbours and to the frames it shares landmarks
+  // with), so long shots fit in memory (a dense S was ~7 GB at 2000 frames).
+  std::unordered_map<uint64_t, Eigen::MatrixXd> S;
+  auto block = [&](int a, int b) -> Eigen::MatrixXd& {
+    auto it = S.find(uint64_t(a) * uint64_t(nb) + uint64_t(b));
+    if (it != S.end()) return it->second;
+    return S.emplace(uint64_t(a) * uint64_t(nb) + uint64_t(b),
+                     Eigen::MatrixXd::Zero(blk_dim[a], blk_dim[b]))
+        .first->second;
+  };
+  // Per landmark: C_j (3x3) and B_j by block (dim x 3).
   std::vector<Eigen::Matrix3d> C(np, Eigen::Matrix3d::Zero());
-  std::vector<std::map<int, Eigen::RowVector3d>> B(np);  // row of B_j^T ... keyed by column
+  std::vector<std::map<int, Eigen::MatrixXd>> B(np);
+  std::vector<std::pair<int, double>> cam;
   for (int row = 0; row < crs.num_rows; ++row) {
-    std::vector<std::pair<int, double>> cam;
+    cam.clear();
     int pj = -1;
     Eigen::RowVector3d jp = Eigen::RowVector3d::Zero();
     for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k) {
@@ -109,38 +129,61 @@ MarginalCovarianceResult MarginalCovariance(ceres::Problem* problem,
       }
     }
     for (const auto& [ci, vi] : cam) {
-      for (const auto& [cj, vj] : cam) A(ci, cj) += vi * vj;
+      const int a = col_blk[ci];
+      for (const auto& [cj, vj] : cam) {
+        const int b = col_blk[cj];
+        if (a > b) continue;
+        block(a, b)(ci - blk_off[a], cj - blk_off[b]) += vi * vj;
+      }
     }
     if (pj >= 0) {
       C[pj] += jp.transpose() * jp;
       for (const auto& [ci, vi] : cam) {
-        auto it = B[pj].find(ci);
+        const int a = col_blk[ci];
+        auto it = B[pj].find(a);
         if (it == B[pj].end()) {
-          B[pj][ci] = vi * jp;
-        } else {
-          it->second += vi * jp;
+          it = B[pj].emplace(a, Eigen::MatrixXd::Zero(blk_dim[a], 3)).first;
         }
+        it->second.row(ci - blk_off[a]) += vi * jp;
       }
     }
   }
-  (void)n;
   for (int j = 0; j < np; ++j) {
     if (B[j].empty()) continue;
     Eigen::LDLT<Eigen::Matrix3d> ldlt(C[j]);
     if (ldlt.info() != Eigen::Success || C[j].determinant() <= 0) continue;
     const Eigen::Matrix3d Ci = C[j].inverse();
-    std::vector<std::pair<int, Eigen::RowVector3d>> rows(B[j].begin(), B[j].end());
-    for (const auto& [a, ba] : rows) {
-      const Eigen::RowVector3d baC = ba * Ci;
-      for (const auto& [b, bb] : rows) A(a, b) -= baC.dot(bb);
+    for (const auto& [a, Ba] : B[j]) {
+      const Eigen::MatrixXd BaC = Ba * Ci;
+      for (const auto& [b, Bb] : B[j]) {
+        if (a > b) continue;
+        block(a, b).noalias() -= BaC * Bb.transpose();
+      }
+    }
+    B[j].clear();
+  }
+  std::vector<Eigen::Triplet<double>> trip;
+  for (const auto& [key, m] : S) {
+    const int a = int(key / uint64_t(nb)), b = int(key % uint64_t(nb));
+    for (int i = 0; i < m.rows(); ++i) {
+      for (int k = 0; k < m.cols(); ++k) {
+        const int gi = blk_off[a] + i, gk = blk_off[b] + k;
+        if (a == b && gi > gk) continue;  // the upper triangle of a diagonal block
+        // Lower triangle of S (Eigen's SimplicialLLT reads the Lower part);
+        // the diagonal blocks symmetrised.
+        const double v = a == b ? 0.5 * (m(i, k) + m(k, i)) : m(i, k);
+        trip.emplace_back(std::max(gi, gk), std::min(gi, gk), v);
+      }
     }
   }
+  S.clear();
   // Only the `wanted` blocks' covariance is needed: S X = E (E their unit
-  // columns) by a dense Cholesky (n^3/3, blocked), instead of the full
-  // eigen-decomposition (~10x slower; it was most of the final re-solve's
-  // time on long shots). When S is not numerically positive definite
-  // (pivot ratio below 1e-12, the pseudo-inverse threshold) the
-  // eigen-decomposition pseudo-inverse is used as before.
+  // columns) by a sparse LDL^T of S (AMD ordering), instead of the full
+  // eigen-decomposition (~10x slower) or a dense Cholesky (memory growing
+  // with the square of the shot length). When S is not numerically positive
+  // definite (pivot ratio below 1e-12, the pseudo-inverse threshold) the
+  // eigen-decomposition pseudo-inverse is used as before, for up to 6000
+  // unknowns.
   int nw = 0;
   for (const double* b : wanted) {
     r.woffset[b] = nw;
@@ -152,17 +195,16 @@ MarginalCovarianceResult MarginalCovariance(ceres::Problem* problem,
     const int m = problem->ParameterBlockTangentSize(const_cast<double*>(b));
     for (int i = 0; i < m; ++i) E(o + i, w + i) = 1.0;
   }
-  // Symmetrise in place, then factor in place (the lower triangle becomes L,
-  // the strict upper triangle is kept: one nc x nc matrix in memory instead
-  // of three; 450 MB each at 500 frames).
-  for (int j = 0; j < nc; ++j) {
-    for (int i = j + 1; i < nc; ++i) A(i, j) = A(j, i) = 0.5 * (A(i, j) + A(j, i));
-  }
-  const Eigen::VectorXd diagS = A.diagonal();
+  Eigen::SparseMatrix<double> Ssp(nc, nc);
+  Ssp.setFromTriplets(trip.begin(), trip.end());
+  trip.clear();
+  trip.shrink_to_fit();
+  const Eigen::VectorXd diagS = Ssp.diagonal();
   {
-    Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(A);
+    // Sparse LDL^T with a fill-reducing ordering (AMD).
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> llt(Ssp);
     if (llt.info() == Eigen::Success) {
-      const Eigen::VectorXd d = llt.matrixLLT().diagonal().cwiseAbs2();
+      const Eigen::VectorXd d = llt.vectorD();
       const double dmax = diagS.cwiseAbs().maxCoeff();
       if (d.minCoeff() > 1e-12 * std::max(1e-300, dmax)) {
         r.cov = llt.solve(E);
@@ -172,11 +214,13 @@ MarginalCovarianceResult MarginalCovariance(ceres::Problem* problem,
       }
     }
   }
-  // Restore S from its upper triangle and diagonal.
-  for (int j = 0; j < nc; ++j) {
-    A(j, j) = diagS[j];
-    for (int i = j + 1; i < nc; ++i) A(i, j) = A(j, i);
+  if (nc > 6000) {
+    r.message = "marginal information not positive definite (" + std::to_string(nc) +
+                " unknowns: too many for the eigen-decomposition fallback)";
+    return r;
   }
+  Eigen::MatrixXd A = Eigen::MatrixXd(Ssp);
+  A.triangularView<Eigen::StrictlyUpper>() = A.transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(A);
   if (es.info() != Eigen::Success) {
     r.message = "eigen decomposition failed";
