@@ -68,6 +68,10 @@ struct FeatureTracker::Impl {
   int width, height;
   TrackOptions opt;
   cv::Mat user_mask;  // CV_8U, 255 = may track, 0 = masked (empty: none)
+  // This frame's mask (SetFrameMask): user_mask and the frame's own (empty:
+  // none, user_mask applies).
+  cv::Mat frame_mask;
+  const cv::Mat& Mask() const { return frame_mask.empty() ? user_mask : frame_mask; }
   float scale = 0;    // grey -> 8-bit range, fixed at the first frame
   float best_response = 0;  // best corner response of the last full-frame detection
   cv::Mat prev_f, cur_f, cur_u8, detect_mask;
@@ -95,9 +99,10 @@ struct FeatureTracker::Impl {
     if (!(uv.x() >= b && uv.y() >= b && uv.x() <= width - 1 - b && uv.y() <= height - 1 - b)) {
       return false;
     }
-    if (!user_mask.empty()) {
+    const cv::Mat& mask = Mask();
+    if (!mask.empty()) {
       const int x = int(std::lround(uv.x())), y = int(std::lround(uv.y()));
-      if (user_mask.at<uint8_t>(y, x) == 0) return false;
+      if (mask.at<uint8_t>(y, x) == 0) return false;
     }
     return true;
   }
@@ -153,6 +158,23 @@ void FeatureTracker::SetAllowedMask(const std::vector<uint8_t>& allowed) {
     m.user_mask = extra.clone();
   } else {
     cv::bitwise_and(m.user_mask, extra, m.user_mask);
+  }
+}
+
+void FeatureTracker::SetFrameMask(const std::vector<uint8_t>& allowed) {
+  Impl& m = *impl_;
+  if (allowed.empty()) {
+    m.frame_mask.release();
+    return;
+  }
+  if (allowed.size() != size_t(m.width) * size_t(m.height)) {
+    throw std::invalid_argument("FeatureTracker::SetFrameMask: size mismatch");
+  }
+  cv::Mat frame(m.height, m.width, CV_8U, const_cast<uint8_t*>(allowed.data()));
+  if (m.user_mask.empty()) {
+    frame.copyTo(m.frame_mask);
+  } else {
+    cv::bitwise_and(m.user_mask, frame, m.frame_mask);
   }
 }
 
@@ -388,11 +410,11 @@ void FeatureTracker::AddFrame(long long frame, const float* grey, const FrameGeo
   if (live < int(0.95 * opt.target_features) &&
       ((m.frame_count - 1) % opt.detect_every == 0 || live == 0)) {
     cv::Mat& mask = m.detect_mask;
-    if (m.user_mask.empty()) {
+    if (m.Mask().empty()) {
       mask.create(m.height, m.width, CV_8U);
       mask = cv::Scalar(255);
     } else {
-      m.user_mask.copyTo(mask);
+      m.Mask().copyTo(mask);
     }
     const int b = opt.border_px + opt.template_half + 2;
     mask.rowRange(0, b) = 0;

@@ -74,6 +74,8 @@ class TrackMask {
   bool has_sequence() const { return !pattern_.empty(); }
   // The static mask image's allowed map (empty when none).
   const std::vector<uint8_t>& static_allowed() const { return static_allowed_; }
+  // The current frame's allowed map of the sequence (empty when none).
+  const std::vector<uint8_t>& frame_allowed() const { return frame_allowed_; }
 
  private:
   int width_ = 0, height_ = 0;

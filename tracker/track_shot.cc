@@ -169,6 +169,7 @@ Result<TrackingResult> TrackShot(const std::string& shot_dir, const TrackOptions
     if (!rs.ok()) return R::Fail(rs.error());
     const Status ms = mask->SetFrame(sf.frame);
     if (!ms.ok()) return R::Fail(ms.error());
+    if (mask->has_sequence()) tracker.SetFrameMask(mask->frame_allowed());
     FrameGeometry geom;
     geom.camera = &camera.value();
     geom.T_B_C = camera->T_B_C();
@@ -186,9 +187,9 @@ Result<TrackingResult> TrackShot(const std::string& shot_dir, const TrackOptions
     const size_t first_new = result.observations.size();
     tracker.AddFrame(sf.frame, grey.data(), &geom, gap, &result.observations);
     if (mask->has_sequence()) {
-      // A track that enters this frame's mask ends there: its observations
-      // from this frame on are dropped (the tracker, blind to the per-frame
-      // mask, may follow the actor).
+      // A track that enters this frame's mask ends there (the tracker ends
+      // a feature inside its frame mask; this drops what reaches the mask
+      // between the tracker's check and its final refinement).
       size_t w = first_new;
       for (size_t i = first_new; i < result.observations.size(); ++i) {
         const TrackObservation& o = result.observations[i];

@@ -12,7 +12,10 @@
 //     u_pred = camera_k.Project(p_C{k}). Without it u_pred = u_{k-1}.
 //  2. Pyramidal KLT (OpenCV calcOpticalFlowPyrLK, OPTFLOW_USE_INITIAL_FLOW
 //     from u_pred) from frame k-1 to k, and back from k to k-1: a feature
-//     whose backward track misses u_{k-1} by more than fb_max_px ends.
+//     whose backward track misses u_{k-1} by more than fb_max_px ends. With
+//     the gyro prediction the first search uses klt_window_predicted /
+//     klt_levels_predicted; features it loses (or whose backward track
+//     misses) are searched again with klt_window / klt_levels.
 //  3. Reference refinement (no drift): the feature's REFERENCE template (the
 //     (2h+1)^2 pixels around it in the frame where it was detected, offsets
 //     d_i from the feature) is aligned to frame k by an affine warp about the
@@ -238,6 +241,11 @@ class FeatureTracker {
   // Restricts tracking to pixels with allowed[y * width + x] != 0 (a mask
   // image: masked = 0), combined with TrackOptions::mask_rects.
   void SetAllowedMask(const std::vector<uint8_t>& allowed);
+  // This frame's own mask (a per-frame mask sequence: moving actors), for
+  // the following AddFrame calls until replaced: allowed[y * width + x] != 0,
+  // combined with the static mask. Live features inside it end ("border"),
+  // detection avoids it. Empty: none.
+  void SetFrameMask(const std::vector<uint8_t>& allowed);
 
  private:
   struct Impl;

@@ -301,8 +301,15 @@ TEST(TrackerMask, PerFrameMaskSequence) {
   EXPECT_GT(inside_plain, 1000);
   EXPECT_EQ(inside_masked, 0);
   EXPECT_EQ(came_back, 0);
-  EXPECT_GT(masked->stats.mask_cuts, 0);
-  EXPECT_GT(masked->observations.size(), 5000u);
+  // The tracker itself ends features entering their frame's mask (as border
+  // ends) and detects outside it, so the free cells fill again: more than
+  // 80 % of what the plain run has outside the box is kept (8747 of 25315
+  // observations when the mask was applied only to the tracker's output).
+  std::printf("tracks ended at the border or mask: %d masked, %d plain\n",
+              masked->stats.ended.border, plain->stats.ended.border);
+  EXPECT_GT(masked->stats.ended.border, plain->stats.ended.border);
+  EXPECT_GT(double(masked->observations.size()),
+            0.8 * double(plain->observations.size() - size_t(inside_plain)));
 
   // The second pass with the same masks (the first solve of the test above,
   // or a fresh one).
