@@ -95,6 +95,10 @@ void RunDemo(const DemoOptions& o) {
   if (!est.ok()) Fail("demo", est.error());
   if (!truth.ok()) Fail("demo", truth.error());
   const TrajectoryScore shape = AlignAndScore(*est, *truth, AlignMode::kRigidFromRotations);
+  // The yaw gauge removed from the rotations themselves (docs/solver.md "The
+  // rotation target and the tilt limit"): what is left is the tilt.
+  const TrajectoryScore own_yaw =
+      AlignAndScore(*est, *truth, AlignMode::kYawTranslation, /*min_spread_m=*/1e9);
 
   const double sigma_px = so.tracks.noise_px;
   int met = 0, rows = 0;
@@ -105,6 +109,7 @@ void RunDemo(const DemoOptions& o) {
   };
   count(Row("position RMSE (mm)", ev->position_rmse_m * 1e3, 2.0));
   count(Row("rotation RMSE (deg)", ev->rotation_rmse_deg, 0.02));
+  count(Row("rotation RMSE, yaw from the rotations (deg)", own_yaw.rotation_rmse_deg, 0.02));
   count(Row("rotation RMSE, constant rotation removed (deg)", shape.rotation_rmse_deg, 0.02));
   count(Row("gravity error (deg), 3 reported sigmas", ev->gravity_rmse_deg,
             3.0 * res->tilt_sigma_rad * kRadToDeg));

@@ -6,7 +6,9 @@
 // gravity / scale / time-offset errors within 3 reported sigmas, the
 // rotational shape to 0.02 deg). The one target not met yet, rotation RMSE
 // 0.02 deg (a constant tilt + yaw offset; docs/solver.md), must be reported
-// as NOT MET when it is above the target.
+// as NOT MET when it is above the target; with the yaw taken from the
+// rotations it is the tilt alone (0.016 deg on seed 1, but its reported sigma
+// is 0.039 deg, so it is not held here).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -56,7 +58,7 @@ TEST(CliDemo, SolvesTheHandheldShotToTheTargets) {
        it != std::sregex_iterator(); ++it) {
     rows[(*it)[1]] = {std::stod((*it)[2]), (*it)[3], (*it)[4], (*it)[5]};
   }
-  ASSERT_EQ(rows.size(), 8u) << text;
+  ASSERT_EQ(rows.size(), 9u) << text;
 
   // The status column agrees with the figures.
   for (const auto& [label, r] : rows) {
@@ -76,6 +78,7 @@ TEST(CliDemo, SolvesTheHandheldShotToTheTargets) {
   EXPECT_EQ(bound("position RMSE (mm)"), 2.0);
   EXPECT_EQ(bound("rotation RMSE (deg)"), 0.02);
   EXPECT_EQ(bound("rotation RMSE, constant rotation removed (deg)"), 0.02);
+  EXPECT_EQ(bound("rotation RMSE, yaw from the rotations (deg)"), 0.02);
   EXPECT_EQ(bound("time offset error (ms)"), 0.5);
   EXPECT_EQ(rows.at("reprojection RMS (px), track noise 0.3 +- 15%").bound, "0.255..0.345");
   // Met today (must stay met).
