@@ -19,49 +19,16 @@
 #include "datasets_synth/synth.h"
 #include "eval/eval.h"
 #include "tracker/tracker.h"
+#include "tests/tracker/tracker_test_util.h"
 
 namespace pt::tracker {
 namespace {
 
 namespace fs = std::filesystem;
-
-// 640 x 360 pixels of 3 x 0.0165 mm: the full sensor's field of view at a
-// third of the resolution, flat-textured surfaces (the marks and the
-// procedural textures carry the corners). Rendered once into the build
-// tree's test_scratch (kept between runs).
-struct Shot {
-  std::string dir;
-  synth::SynthShot shot;
-};
-
-Shot* RenderShot(const std::string& name, const std::string& scenario, int frames) {
-  auto* out = new Shot;
-  out->dir = (fs::path(PT_BINARY_DIR) / "test_scratch" / name).string();
-  synth::SynthOptions o;
-  o.scenario = scenario;
-  o.seed = 1;
-  o.frames = frames;
-  o.width = 640;
-  o.height = 360;
-  o.pixel_pitch_mm = 3 * 0.0165;
-  auto shot = synth::BuildSynthShot(o);
-  EXPECT_TRUE(shot.ok()) << shot.error();
-  out->shot = std::move(shot.value());
-  char last[64];
-  std::snprintf(last, sizeof last, "frame_%06lld.png",
-                static_cast<long long>(out->shot.frames.back().frame));
-  if (!fs::exists(fs::path(out->dir) / "images" / last)) {
-    EXPECT_TRUE(synth::WriteSynthShot(out->dir, out->shot).ok());
-    synth::RenderOptions r;
-    r.seed = o.seed;
-    synth::TextureSpec plain;
-    plain.kind = synth::TextureKind::kFlat;
-    r.textures[synth::kPlainTexture] = plain;
-    auto st = synth::RenderShotImages(out->shot, out->shot.scene, r, out->dir);
-    EXPECT_TRUE(st.ok()) << st.error();
-  }
-  return out;
-}
+using test_util::Percentile;
+using test_util::RenderShot;
+using test_util::Shot;
+using test_util::TestOptions;
 
 // The handheld scenario over 96 frames (4 s): the +55 / -40 degree whip pans
 // keep their full speed (0.35 s and 0.5 s), with longer walks between them.
@@ -75,22 +42,6 @@ const Shot& HandheldShot() {
 const Shot& DollyShot() {
   static Shot* s = RenderShot("tracker_dolly96", "dolly", 96);
   return *s;
-}
-
-TrackOptions TestOptions() {
-  TrackOptions o;
-  o.target_features = 250;
-  o.grid_cols = 8;
-  o.grid_rows = 5;
-  o.min_distance_px = 8;
-  return o;
-}
-
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const size_t k = std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5));
-  return v[k];
 }
 
 struct Scored {

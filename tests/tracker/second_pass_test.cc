@@ -25,63 +25,23 @@
 #include "tracker/plate.h"
 #include "tracker/second_pass.h"
 #include "tracker/tracker.h"
+#include "tests/tracker/tracker_test_util.h"
 
 namespace pt::tracker {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct Shot {
-  std::string dir;
-  synth::SynthShot shot;
-};
+using test_util::Percentile;
+using test_util::RenderShot;
+using test_util::Shot;
+using test_util::TestOptions;
 
 // The handheld scenario over 96 frames at 640 x 360 pixels of 3 x 0.0165 mm,
 // seed 1, flat plain surfaces (as tests/tracker/accuracy_test.cc, rendered
 // into its own folder).
 const Shot& HandheldShot() {
-  static Shot* s = [] {
-    auto* out = new Shot;
-    out->dir = (fs::path(PT_BINARY_DIR) / "test_scratch" / "tracker_second_pass_handheld96").string();
-    synth::SynthOptions o;
-    o.scenario = "handheld";
-    o.seed = 1;
-    o.frames = 96;
-    o.width = 640;
-    o.height = 360;
-    o.pixel_pitch_mm = 3 * 0.0165;
-    auto shot = synth::BuildSynthShot(o);
-    EXPECT_TRUE(shot.ok()) << shot.error();
-    out->shot = std::move(shot.value());
-    if (!fs::exists(fs::path(out->dir) / "images" / "frame_001096.png")) {
-      EXPECT_TRUE(synth::WriteSynthShot(out->dir, out->shot).ok());
-      synth::RenderOptions r;
-      r.seed = o.seed;
-      synth::TextureSpec plain;
-      plain.kind = synth::TextureKind::kFlat;
-      r.textures[synth::kPlainTexture] = plain;
-      auto st = synth::RenderShotImages(out->shot, out->shot.scene, r, out->dir);
-      EXPECT_TRUE(st.ok()) << st.error();
-    }
-    return out;
-  }();
+  static Shot* s = RenderShot("tracker_second_pass_handheld96", "handheld", 96);
   return *s;
-}
-
-TrackOptions TestOptions() {
-  TrackOptions o;
-  o.target_features = 250;
-  o.grid_cols = 8;
-  o.grid_rows = 5;
-  o.min_distance_px = 8;
-  return o;
-}
-
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const size_t k = std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5));
-  return v[k];
 }
 
 // Ray-cast truth of each track: its first observation through the
