@@ -931,6 +931,35 @@ FrameWindows PreintegrateFrameWindows(const SolverInput& input, const ImuNoisePa
   return w;
 }
 
+namespace {
+
+// Calls fn(i, j, kf, k) for every observation i usable as a ray constraint
+// (IsConstraint): landmark j, the frame kf of its first ray, its own frame k.
+template <typename Fn>
+void ForEachConstraint(const SolverInput& in, const Rays& rays, Fn fn) {
+  for (size_t i = 0; i < in.observations.size(); ++i) {
+    if (!IsConstraint(in, rays, i)) continue;
+    const Observation& o = in.observations[i];
+    const int j = o.landmark_index;
+    fn(i, j, in.observations[rays.first_obs[j]].frame_index, o.frame_index);
+  }
+}
+
+// The weak depth prior (InitDepthPrior) and the inverse-depth floor on every
+// point that has a constraint.
+void AddDepthPriors(const std::vector<bool>& has_point, double d0, std::vector<double>* rho,
+                    ceres::Problem* problem) {
+  for (size_t j = 0; j < has_point.size(); ++j) {
+    if (!has_point[j]) continue;
+    problem->AddResidualBlock(
+        new ceres::AutoDiffCostFunction<InitDepthPrior, 1, 1>(new InitDepthPrior{d0}), nullptr,
+        &(*rho)[j]);
+    problem->SetParameterLowerBound(&(*rho)[j], 0, kMinRho);
+  }
+}
+
+}  // namespace
+
 Status InitializeStates(const SolverInput& input, const SolveOptions& options, SolveState* state,
                         InitReport* report) {
   const bool imu = options.use_imu;
@@ -939,7 +968,6 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
   }
   const int nf = int(input.frames.size());
   const int nl = int(input.track_ids.size());
-  const size_t no = input.observations.size();
   if (nf < 2) return Status::Fail("initialisation: fewer than 2 frames");
   const double sigma = options.noise_px > 0 ? options.noise_px : options.initial_noise_px;
   const double d0 = options.default_depth_m;
@@ -947,13 +975,11 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
 
   std::vector<int> nobs_frame(nf, 0);
   std::vector<bool> has_point(nl, false);
-  for (size_t i = 0; i < no; ++i) {
-    if (!IsConstraint(input, rays, i)) continue;
-    const Observation& o = input.observations[i];
-    has_point[o.landmark_index] = true;
-    ++nobs_frame[o.frame_index];
-    ++nobs_frame[input.observations[rays.first_obs[o.landmark_index]].frame_index];
-  }
+  ForEachConstraint(input, rays, [&](size_t, int j, int kf, int k) {
+    has_point[j] = true;
+    ++nobs_frame[k];
+    ++nobs_frame[kf];
+  });
 
   // Gyro rotations at b_g = 0, td = 0 (both are estimated by the full
   // solve; an earlier stage-A estimate of them from vision alone ran away on
@@ -994,12 +1020,7 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
     ceres::Problem::Options popt;
     popt.loss_function_ownership = ceres::TAKE_OWNERSHIP;
     ceres::Problem problem(popt);
-    for (size_t i = 0; i < no; ++i) {
-      if (!IsConstraint(input, rays, i)) continue;
-      const Observation& o = input.observations[i];
-      const int j = o.landmark_index;
-      const int kf = input.observations[rays.first_obs[j]].frame_index;
-      const int k = o.frame_index;
+    ForEachConstraint(input, rays, [&](size_t i, int j, int kf, int k) {
       const RayGeometry g = Geometry(input, rays, i, sigma);
       if (imu) {
         auto* c = new InitRayCost{g, R[kf], R[k]};
@@ -1012,14 +1033,8 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
             new ceres::HuberLoss(huber), &rho[j], p[kf].data(), p[k].data(), phi[kf].data(),
             phi[k].data());
       }
-    }
-    for (int j = 0; j < nl; ++j) {
-      if (!has_point[j]) continue;
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<InitDepthPrior, 1, 1>(new InitDepthPrior{d0}), nullptr,
-          &rho[j]);
-      problem.SetParameterLowerBound(&rho[j], 0, kMinRho);
-    }
+    });
+    AddDepthPriors(has_point, d0, &rho, &problem);
     if (problem.NumResidualBlocks() == 0) {
       return Status::Fail("initialisation: no track is seen in two frames");
     }
@@ -1135,23 +1150,12 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
     ceres::Problem::Options popt;
     popt.loss_function_ownership = ceres::TAKE_OWNERSHIP;
     ceres::Problem joint(popt);
-    for (size_t i = 0; i < no; ++i) {
-      if (!IsConstraint(input, rays, i)) continue;
-      const Observation& o = input.observations[i];
-      const int j = o.landmark_index;
-      const int kf = input.observations[rays.first_obs[j]].frame_index;
-      const int k = o.frame_index;
+    ForEachConstraint(input, rays, [&](size_t i, int j, int kf, int k) {
       auto* c = new InitRayCost{Geometry(input, rays, i, sigma), R[kf], R[k]};
       joint.AddResidualBlock(new ceres::AutoDiffCostFunction<InitRayCost, 3, 1, 3, 3>(c),
                              new ceres::HuberLoss(huber), &rho[j], p[kf].data(), p[k].data());
-    }
-    for (int j = 0; j < nl; ++j) {
-      if (!has_point[j]) continue;
-      joint.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<InitDepthPrior, 1, 1>(new InitDepthPrior{d0}), nullptr,
-          &rho[j]);
-      joint.SetParameterLowerBound(&rho[j], 0, kMinRho);
-    }
+    });
+    AddDepthPriors(has_point, d0, &rho, &joint);
     for (int k = 0; k + 1 < nf; ++k) {
       if (!win.valid[k]) continue;
       ceres::CostFunction* cost = MakeInitImuCost(R[k], win.pim[k]);
