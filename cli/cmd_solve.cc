@@ -19,6 +19,7 @@ struct SolveArgs {
   bool no_imu = false, no_pupil_shift = false, fixed_focus = false, quiet = false;
   bool single_pass = false;
   int threads = 2;
+  int keyframe_stride = 0;
   double noise_px = 0;
 };
 
@@ -65,6 +66,12 @@ void Setup(CLI::App& app) {
   cmd->add_option("--noise-px", args->noise_px,
                   "track noise sigma in px per axis (default: estimated from the residuals)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--keyframe-stride", args->keyframe_stride,
+                  "long shots: solve every N-th frame (plus the last) as a keyframe, then "
+                  "densify to all frames (docs/solver.md \"Long shots: keyframes\"); 1: every "
+                  "frame; default 0 = automatic (1 up to 300 frames, else the stride at which "
+                  "the median track spans 8 keyframes, 2..16)")
+      ->check(CLI::Range(0, 1000));
   cmd->add_flag("--single-pass", args->single_pass,
                 "when the solve tracks the images itself: no second tracking pass and "
                 "re-solve (the first solve is the result)");
@@ -76,6 +83,7 @@ void Setup(CLI::App& app) {
     opt.fixed_focus = args->fixed_focus;
     opt.num_threads = args->threads;
     opt.noise_px = args->noise_px;
+    opt.keyframe_stride = args->keyframe_stride;
     if (!args->quiet) {
       opt.progress = [](const std::string& m) { std::cerr << "solve: " << m << "\n"; };
     }

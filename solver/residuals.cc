@@ -1,5 +1,8 @@
 #include "solver/residuals.h"
 
+#include <cstdlib>
+#include <iostream>
+
 #include "lie/manifold.h"
 
 namespace pt {
@@ -33,6 +36,31 @@ bool ReprojectionCostAnalytic::Evaluate(double const* const* parameters, double*
     J1 = J_r_pB * R_B_W;
   }
   return true;
+}
+
+bool ReprojectionSimilarityCost::Evaluate(double const* const* parameters, double* residuals,
+                                          double** jacobians) const {
+  const double* x = parameters[1];
+  const Eigen::Vector3d q = SimilarityTransformPoint(x, c_, p_);
+  const double* inner_params[2] = {parameters[0], q.data()};
+  Eigen::Matrix<double, 2, 3, Eigen::RowMajor> G;
+  double* inner_jac[2] = {jacobians ? jacobians[0] : nullptr,
+                          (jacobians && jacobians[1]) ? G.data() : nullptr};
+  if (!inner_.Evaluate(inner_params, residuals, jacobians ? inner_jac : nullptr)) return false;
+  if (jacobians && jacobians[1]) {
+    const Eigen::Vector3d w(x[1], x[2], 0.0);
+    const Eigen::Vector3d Rd = SO3d::exp(w) * (p_ - c_);
+    Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> J(jacobians[1]);
+    J.col(0) = G * Rd;
+    J.rightCols<2>() =
+        -G * SO3d::hat(x[0] * Rd) * SO3d::leftJacobian(w).leftCols<2>();
+  }
+  return true;
+}
+
+void LogCeresSummary(const char* stage, const ceres::Solver::Summary& summary) {
+  if (std::getenv("PUPILTRACK_CERES_REPORT") == nullptr) return;
+  std::cerr << "=== Ceres: " << stage << " ===\n" << summary.FullReport() << "\n";
 }
 
 }  // namespace pt

@@ -16,6 +16,7 @@
 #include "ceres/autodiff_cost_function.h"
 #include "ceres/autodiff_manifold.h"
 #include "ceres/sized_cost_function.h"
+#include "ceres/solver.h"
 #include "lensmodel/camera.h"
 #include "lie/se3.h"
 #include "lie/so3.h"
@@ -86,6 +87,54 @@ class ReprojectionCostAnalytic final : public ceres::SizedCostFunction<2, 7, 3> 
   SE3d T_C_B_;
   Eigen::Vector2d uv_;
   double inv_sigma_;
+};
+
+// A landmark held fixed up to one similarity of the whole structure about a
+// centre c (the densify stage of a keyframed solve, solver/keyframes.h: the
+// keyframe solve's structure, rescaled and re-tilted by all frames' inertial
+// data). x = [s, a, b] (scale, tilt about world x and y, rad):
+//   p'(x) = c + s Exp([a, b, 0]) (p - c).
+template <typename T>
+Eigen::Matrix<T, 3, 1> SimilarityTransformPoint(const T* x, const Eigen::Vector3d& c,
+                                                const Eigen::Vector3d& p) {
+  const Eigen::Matrix<T, 3, 1> w(x[1], x[2], T(0));
+  return c.cast<T>() + x[0] * (SO3<T>::exp(w) * (p - c).cast<T>());
+}
+
+// Autodiff twin (tests): ReprojectionResidual of p'(x). Blocks T_W_B (7), x (3).
+struct ReprojectionSimilarityResidual {
+  ReprojectionSimilarityResidual(const CookeCamera* camera, const SE3d& T_C_B,
+                                 const Eigen::Vector2d& uv, double sigma_px,
+                                 const Eigen::Vector3d& p_W, const Eigen::Vector3d& centre)
+      : inner(camera, T_C_B, uv, sigma_px), p(p_W), c(centre) {}
+  template <typename T>
+  bool operator()(const T* T_W_B, const T* x, T* residual) const {
+    const Eigen::Matrix<T, 3, 1> q = SimilarityTransformPoint(x, c, p);
+    return inner(T_W_B, q.data(), residual);
+  }
+  ReprojectionResidual inner;
+  Eigen::Vector3d p, c;
+};
+
+// The same with analytic Jacobians, by the chain rule through
+// ReprojectionCostAnalytic's d r / d p_W (= G):
+//   d r / d s      = G Exp(w) (p - c)
+//   d r / d [a, b] = -G [s Exp(w) (p - c)]x Jl(w)[:, 0:2],   w = [a, b, 0]
+// (d Exp(w) v / d w = -[Exp(w) v]x Jl(w), Jl the SO(3) left Jacobian).
+// Tested against ReprojectionSimilarityResidual in tests/solver.
+class ReprojectionSimilarityCost final : public ceres::SizedCostFunction<2, 7, 3> {
+ public:
+  ReprojectionSimilarityCost(const CookeCamera* camera, const SE3d& T_C_B,
+                             const Eigen::Vector2d& uv, double sigma_px,
+                             const Eigen::Vector3d& p_W, const Eigen::Vector3d& centre)
+      : inner_(camera, T_C_B, uv, sigma_px), p_(p_W), c_(centre) {}
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+
+ private:
+  ReprojectionCostAnalytic inner_;
+  Eigen::Vector3d p_, c_;
 };
 
 // Gauge of an IMU-aided solve: the first frame's position and its yaw are
@@ -181,5 +230,10 @@ struct DistancePriorResidual {
   }
   double s0_, inv_sigma_;
 };
+
+// Prints a Ceres run's full report to stderr, prefixed by `stage`, when the
+// environment variable PUPILTRACK_CERES_REPORT is set (profiling aid; see
+// docs/solver.md "Speed").
+void LogCeresSummary(const char* stage, const ceres::Solver::Summary& summary);
 
 }  // namespace pt

@@ -14,6 +14,7 @@
 #include "core/frames.h"
 #include "imu/preintegration_factor.h"
 #include "lie/manifold.h"
+#include "solver/keyframes.h"
 #include "solver/residuals.h"
 #include "solver/vi_init.h"
 
@@ -321,9 +322,15 @@ struct BaOutcome {
 
 // One bundle adjustment over the observations with use[i] = true, at the
 // state's current biases / td as the preintegration linearisation point.
+// motion_only (the densify stage of a keyframed solve, solver/keyframes.h):
+// the landmarks are held, up to one similarity sim = [scale, tilt x, tilt y]
+// of the whole structure about the first frame's position when sim is given
+// (ReprojectionSimilarityCost; IMU-aided solves), fixed otherwise; every
+// frame's pose, velocity and biases and td are solved.
 BaOutcome BundleAdjust(const SolverInput& in, const SolveOptions& opt, double sigma_px,
                        const std::vector<bool>& use, bool covariance, SolveState* s,
-                       std::vector<std::string>* warnings) {
+                       std::vector<std::string>* warnings, bool motion_only = false,
+                       double* sim = nullptr) {
   BaOutcome out;
   const int nf = int(in.frames.size());
   const int nl = int(in.track_ids.size());
@@ -378,6 +385,15 @@ BaOutcome BundleAdjust(const SolverInput& in, const SolveOptions& opt, double si
     if (!s->frame_valid[o.frame_index] || !s->point_valid[o.landmark_index]) continue;
     if (nobs_point[o.landmark_index] < 2) continue;
     add_pose(o.frame_index);
+    if (motion_only && sim != nullptr) {
+      const Eigen::Vector3d c(s->T_W_B[first][4], s->T_W_B[first][5], s->T_W_B[first][6]);
+      problem.AddResidualBlock(
+          new ReprojectionSimilarityCost(&in.cameras[o.frame_index],
+                                         in.frames[o.frame_index].T_B_C.inverse(), o.uv, sigma_px,
+                                         Eigen::Vector3d(s->points[o.landmark_index].data()), c),
+          new ceres::HuberLoss(opt.huber_sigmas), s->T_W_B[o.frame_index].data(), sim);
+      continue;
+    }
     problem.AddResidualBlock(
         new ReprojectionCostAnalytic(&in.cameras[o.frame_index],
                                      in.frames[o.frame_index].T_B_C.inverse(), o.uv, sigma_px),
@@ -439,20 +455,31 @@ BaOutcome BundleAdjust(const SolverInput& in, const SolveOptions& opt, double si
   }
 
   ceres::Solver::Options so;
-  so.linear_solver_type = ceres::SPARSE_SCHUR;
-  if (!ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) &&
-      !ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE)) {
-    so.linear_solver_type = ceres::DENSE_SCHUR;
+  const bool sparse = ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ||
+                      ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE);
+  if (motion_only) {
+    // Landmarks held (up to sim): what is left is a chain of frames coupled
+    // by the IMU windows, plus the few shot-wide unknowns (td, sim).
+    std::vector<double*> blocks;
+    problem.GetParameterBlocks(&blocks);
+    for (double* b : blocks) {
+      const bool is_point = problem.ParameterBlockSize(b) == 3 && b >= s->points.front().data() &&
+                            b <= s->points.back().data();
+      if (is_point) problem.SetParameterBlockConstant(b);
+    }
+    so.linear_solver_type = sparse ? ceres::SPARSE_NORMAL_CHOLESKY : ceres::DENSE_QR;
+  } else {
+    so.linear_solver_type = sparse ? ceres::SPARSE_SCHUR : ceres::DENSE_SCHUR;
+    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+    std::vector<double*> blocks;
+    problem.GetParameterBlocks(&blocks);
+    for (double* b : blocks) {
+      const bool is_point = problem.ParameterBlockSize(b) == 3 && b >= s->points.front().data() &&
+                            b <= s->points.back().data();
+      ordering->AddElementToGroup(b, is_point ? 0 : 1);
+    }
+    so.linear_solver_ordering = ordering;
   }
-  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-  std::vector<double*> blocks;
-  problem.GetParameterBlocks(&blocks);
-  for (double* b : blocks) {
-    const bool is_point = problem.ParameterBlockSize(b) == 3 && b >= s->points.front().data() &&
-                          b <= s->points.back().data();
-    ordering->AddElementToGroup(b, is_point ? 0 : 1);
-  }
-  so.linear_solver_ordering = ordering;
   so.num_threads = std::max(1, opt.num_threads);
   so.max_num_iterations = opt.max_iterations;
   so.function_tolerance = 1e-6;
@@ -465,6 +492,7 @@ BaOutcome BundleAdjust(const SolverInput& in, const SolveOptions& opt, double si
   out.cost = summary.final_cost;
   out.usable = summary.IsSolutionUsable();
   out.message = summary.BriefReport();
+  LogCeresSummary(motion_only ? "motion-only adjustment" : "bundle adjustment", summary);
 
   if (covariance && out.usable && any_imu) {
     int fb = -1;
@@ -529,134 +557,49 @@ BaOutcome BundleAdjust(const SolverInput& in, const SolveOptions& opt, double si
   return out;
 }
 
-}  // namespace
-
-SE3d CameraPose(const SolverInput& input, const SolveState& state, int k) {
-  return SE3d::FromData(state.T_W_B[k].data()) * input.frames[k].T_B_C;
-}
-
-Result<SolveResult> SolveLoaded(const SolverInput& in, const SolveOptions& opt) {
-  SolveResult res;
-  const auto t_all = Clock::now();
-  const int nf = int(in.frames.size());
+// Outlier rejection at the current state: robust sigma = 1.4826 MAD of the
+// per-axis residuals of the observations in use; use[i] = it projects and
+// its norm <= outlier_threshold * robust sigma. sigma (in/out) becomes the
+// robust sigma unless the noise is given (--noise-px).
+void RejectOutliers(const SolverInput& in, const SolveState& s, const SolveOptions& opt,
+                    std::vector<bool>* use_io, double* sigma) {
+  std::vector<bool>& use = *use_io;
   const size_t no = in.observations.size();
-  for (const auto& w : in.warnings) res.warnings.push_back(w);
-  if (opt.use_imu && !in.has_imu) {
-    return Result<SolveResult>::Fail("solve: the shot has no inertial stream; use --no-imu");
-  }
-
-  // Initialisation.
-  auto t0 = Clock::now();
-  Progress(opt, opt.use_imu ? "init: gyro rotations, vision structure, inertial alignment"
-                           : "init: vision only (chained rotations, ray bundle adjustment)");
-  InitReport init;
-  SolveState& s = res.state;
-  const Status st = InitializeStates(in, opt, &s, &init);
-  if (!st.ok()) return Result<SolveResult>::Fail(st.error());
-  for (const auto& w : init.warnings) res.warnings.push_back(w);
-  res.timings.push_back({"init", Seconds(t0)});
-  {
-    std::ostringstream m;
-    m << "init: vision ray RMS " << init.vision_rms_px << " px";
-    if (opt.use_imu) {
-      m << ", joint " << init.joint_rms_px << " px; " << init.imu_windows << " IMU windows ("
-        << init.uncovered_windows << " not covered), scale " << init.scale << ", |g| "
-        << init.gravity_norm << ", b_a " << init.accel_bias.transpose() << " m/s^2";
-    }
-    m << ", median depth " << init.median_depth_m << " m, median parallax " << init.parallax_deg
-      << " deg";
-    Progress(opt, m.str());
-  }
-  if (init.parallax_deg < 0.5) {
-    res.warnings.push_back("little parallax (median " + std::to_string(init.parallax_deg) +
-                           " deg): depths and translation are weakly observed");
-  }
-
-  // Frames that cannot be solved: no IMU link and too few observations.
-  std::vector<int> nobs_frame(nf, 0);
-  for (const auto& o : in.observations) ++nobs_frame[o.frame_index];
-  const FrameWindows win0 =
-      opt.use_imu ? PreintegrateFrameWindows(in, opt.imu_noise, 0.0) : FrameWindows{};
-  auto imu_linked = [&](int k) {
-    if (!opt.use_imu) return false;
-    return (k > 0 && win0.valid[k - 1]) || (k + 1 < nf && win0.valid[k]);
-  };
-  res.frames.resize(nf);
-  for (int k = 0; k < nf; ++k) {
-    res.frames[k].frame = in.frames[k].frame;
-    if (nobs_frame[k] < opt.min_observations_per_frame && !imu_linked(k)) {
-      s.frame_valid[k] = false;
-      res.frames[k].note = "too few observations and no inertial link";
-    }
-  }
-
-  // Observations usable at the initial state.
   std::vector<Eigen::Vector2d> r;
   std::vector<bool> ok;
   ComputeResiduals(in, s, &r, &ok);
-  std::vector<bool> use = ok;
-
-  double sigma = opt.noise_px > 0 ? opt.noise_px : opt.initial_noise_px;
-  // Stage 1: solve from the initialisation (the outlier rounds below rebuild
-  // the problem, i.e. relinearise the preintegration at the new biases and td).
-  t0 = Clock::now();
-  for (int pass = 0; pass < 1; ++pass) {
-    const BaOutcome o = BundleAdjust(in, opt, sigma, use, false, &s, &res.warnings);
-    res.ceres_iterations += o.iterations;
-    Progress(opt, "solve " + std::to_string(pass + 1) + ": " + o.message);
-    if (!o.usable) return Result<SolveResult>::Fail("solve: Ceres failed: " + o.message);
-    ComputeResiduals(in, s, &r, &ok);
-    for (size_t i = 0; i < no; ++i) use[i] = use[i] && ok[i];
+  std::vector<double> axis;
+  axis.reserve(2 * no);
+  for (size_t i = 0; i < no; ++i) {
+    if (!use[i] || !ok[i]) continue;
+    axis.push_back(std::abs(r[i].x()));
+    axis.push_back(std::abs(r[i].y()));
   }
-  res.timings.push_back({"bundle_adjustment", Seconds(t0)});
-
-  // Stage 2: outlier rejection rounds.
-  t0 = Clock::now();
-  BaOutcome last;
-  for (int round = 0; round < std::max(1, opt.outlier_rounds); ++round) {
-    if (opt.use_imu) {
-      const ImuChi2 c = InertialChi2(in, opt, s);
-      if (c.windows > 0) {
-        Progress(opt, "IMU chi2 per window: rotation " + std::to_string(c.th / c.windows) +
-                          ", velocity/position " + std::to_string(c.vp / c.windows) + " (" +
-                          std::to_string(c.windows) + " windows)");
-      }
-    }
-    ComputeResiduals(in, s, &r, &ok);
-    std::vector<double> axis;
-    axis.reserve(2 * no);
-    for (size_t i = 0; i < no; ++i) {
-      if (!use[i] || !ok[i]) continue;
-      axis.push_back(std::abs(r[i].x()));
-      axis.push_back(std::abs(r[i].y()));
-    }
-    const double sigma_robust = 1.4826 * MedianOf(axis);
-    if (opt.noise_px <= 0 && sigma_robust > 0) sigma = sigma_robust;
-    const double thr = opt.outlier_threshold * (sigma_robust > 0 ? sigma_robust : sigma);
-    int rejected = 0;
-    for (size_t i = 0; i < no; ++i) {
-      use[i] = ok[i] && r[i].norm() <= thr;
-      if (!use[i]) ++rejected;
-    }
-    Progress(opt, "outliers: robust sigma " + std::to_string(sigma_robust) + " px, " +
-                      std::to_string(rejected) + " observations beyond " + std::to_string(thr) +
-                      " px");
-    const bool final_round = round + 1 >= std::max(1, opt.outlier_rounds);
-    last =
-        BundleAdjust(in, opt, sigma, use, final_round && opt.compute_covariance, &s, &res.warnings);
-    res.ceres_iterations += last.iterations;
-    Progress(opt, "re-solve " + std::to_string(round + 1) + ": " + last.message);
-    if (!last.usable) return Result<SolveResult>::Fail("solve: Ceres failed: " + last.message);
+  const double sigma_robust = 1.4826 * MedianOf(axis);
+  if (opt.noise_px <= 0 && sigma_robust > 0) *sigma = sigma_robust;
+  const double thr = opt.outlier_threshold * (sigma_robust > 0 ? sigma_robust : *sigma);
+  int rejected = 0;
+  for (size_t i = 0; i < no; ++i) {
+    use[i] = ok[i] && r[i].norm() <= thr;
+    if (!use[i]) ++rejected;
   }
-  res.timings.push_back({"outliers_and_resolve", Seconds(t0)});
-  res.final_cost = last.cost;
-  res.td_sigma_s = last.td_sigma;
-  res.bias_sigma = last.bias_sigma;
-  res.scale_sigma_rel = last.scale_sigma_rel;
-  res.tilt_sigma_rad = last.tilt_sigma_rad;
-  res.covariance_ok = last.covariance_ok;
-  res.noise_px = sigma;
+  Progress(opt, "outliers: robust sigma " + std::to_string(sigma_robust) + " px, " +
+                    std::to_string(rejected) + " observations beyond " + std::to_string(thr) +
+                    " px");
+}
 
+// Final statistics of a solve (its residuals at the state, per frame and
+// overall; inliers = use): frames / points that are not finite, points with
+// fewer than two inliers and frames with too few inliers and no inertial link
+// are marked not solved (never written).
+void FinalizeResult(const SolverInput& in, const SolveOptions& opt, const std::vector<bool>& linked,
+                    const std::vector<bool>& use, SolveResult* result) {
+  SolveResult& res = *result;
+  SolveState& s = res.state;
+  const int nf = int(in.frames.size());
+  const size_t no = in.observations.size();
+  std::vector<Eigen::Vector2d> r;
+  std::vector<bool> ok;
   // Final statistics; frames / points that are not finite are not solved.
   ComputeResiduals(in, s, &r, &ok);
   std::vector<int> point_inliers(in.track_ids.size(), 0);
@@ -699,7 +642,7 @@ Result<SolveResult> SolveLoaded(const SolverInput& in, const SolveOptions& opt) 
       s.frame_valid[k] = false;
       f.note = "solution not finite";
     }
-    if (s.frame_valid[k] && f.inliers < opt.min_observations_per_frame && !imu_linked(k)) {
+    if (s.frame_valid[k] && f.inliers < opt.min_observations_per_frame && !linked[k]) {
       s.frame_valid[k] = false;
       f.note = "too few inliers and no inertial link";
     }
@@ -709,6 +652,303 @@ Result<SolveResult> SolveLoaded(const SolverInput& in, const SolveOptions& opt) 
     }
   }
   res.landmarks = int(std::count(s.point_valid.begin(), s.point_valid.end(), true));
+}
+
+// Frames with an inertial window on either side (covered by the stream).
+std::vector<bool> ImuLinked(const SolverInput& in, const SolveOptions& opt) {
+  const int nf = int(in.frames.size());
+  std::vector<bool> linked(nf, false);
+  if (!opt.use_imu) return linked;
+  const FrameWindows win0 = PreintegrateFrameWindows(in, opt.imu_noise, 0.0);
+  for (int k = 0; k < nf; ++k) {
+    linked[k] = (k > 0 && win0.valid[k - 1]) || (k + 1 < nf && win0.valid[k]);
+  }
+  return linked;
+}
+
+}  // namespace
+
+SE3d CameraPose(const SolverInput& input, const SolveState& state, int k) {
+  return SE3d::FromData(state.T_W_B[k].data()) * input.frames[k].T_B_C;
+}
+
+namespace {
+
+int KeyframeStride(const SolveOptions& opt, const SolverInput& in) {
+  if (opt.keyframe_stride > 0) return opt.keyframe_stride;
+  if (int(in.frames.size()) <= opt.keyframe_auto_frames || in.track_ids.empty()) return 1;
+  std::vector<double> len(in.track_ids.size(), 0.0);
+  for (const Observation& o : in.observations) len[o.landmark_index] += 1.0;
+  const double stride = std::round(MedianOf(len) / std::max(1.0, opt.keyframe_track_span));
+  return int(std::clamp(stride, 2.0, 16.0));
+}
+
+// Long shots: the solve on the keyframes, then every frame (solver/keyframes.h).
+Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& opt, int stride) {
+  const auto t_all = Clock::now();
+  const int nf = int(in.frames.size());
+  const size_t no = in.observations.size();
+  const std::vector<int> kf = SelectKeyframes(nf, stride);
+  Progress(opt, "long shot: solving " + std::to_string(kf.size()) + " keyframes (every " +
+                    std::to_string(stride) + " frames), then all " + std::to_string(nf) +
+                    " frames");
+  const SolverInput kin = SubsetFrames(in, kf);
+  SolveOptions ko = opt;
+  ko.keyframe_stride = 1;
+  if (opt.progress) ko.progress = [&opt](const std::string& m) { opt.progress("keyframes: " + m); };
+  auto kr = SolveLoaded(kin, ko);
+  if (!kr.ok()) return Result<SolveResult>::Fail(kr.error());
+
+  SolveResult res;
+  for (const auto& w : in.warnings) res.warnings.push_back(w);
+  for (const auto& w : kr->warnings) res.warnings.push_back("keyframes: " + w);
+  for (const auto& t : kr->timings) {
+    if (t.stage != "total") res.timings.push_back(t);
+  }
+  res.td_sigma_s = kr->td_sigma_s;
+  res.bias_sigma = kr->bias_sigma;
+  res.scale_sigma_rel = kr->scale_sigma_rel;
+  res.tilt_sigma_rad = kr->tilt_sigma_rad;
+  res.covariance_ok = kr->covariance_ok;
+  res.ceres_iterations = kr->ceres_iterations;
+  res.final_cost = kr->final_cost;
+  double sigma = kr->noise_px;
+
+  // Every frame's state from the keyframes: keyframes copied; a frame in
+  // between predicted by the IMU from the previous solved keyframe (biases
+  // interpolated between the two keyframes), or a copy of the nearest solved
+  // keyframe's pose when there is no inertial link.
+  const auto t0 = Clock::now();
+  SolveState& s = res.state;
+  const SolveState& ks = kr->state;
+  s.td_s = ks.td_s;
+  s.points = ks.points;
+  s.point_valid = ks.point_valid;
+  s.T_W_B.assign(nf, {});
+  s.v_W.assign(nf, {});
+  s.bias.assign(nf, {});
+  s.frame_valid.assign(nf, false);
+  std::vector<int> prev_kf(nf, -1), next_kf(nf, -1);  // solved keyframes, as sub-shot indices
+  for (int m = 0, n = 0, last = -1; m < nf; ++m) {
+    for (; n < int(kf.size()) && kf[n] <= m; ++n) {
+      if (ks.frame_valid[n]) last = n;
+    }
+    prev_kf[m] = last;
+  }
+  for (int m = nf - 1, n = int(kf.size()) - 1, last = -1; m >= 0; --m) {
+    for (; n >= 0 && kf[n] >= m; --n) {
+      if (ks.frame_valid[n]) last = n;
+    }
+    next_kf[m] = last;
+  }
+  // Keyframe a's bias was estimated when the stream covers the keyframe
+  // window a -> a + 1 (else it is the initial value; the last frame's).
+  const int64_t td_ns = int64_t(std::llround(s.td_s * 1e9));
+  auto covered = [&](int a, int b) {
+    return opt.use_imu && a >= 0 && b > a &&
+           CoversWindow(in.imu.accel, in.imu.gyro, kin.frames[a].poll_ns + td_ns,
+                        kin.frames[b].poll_ns + td_ns);
+  };
+  for (int k = 0; k < nf; ++k) {
+    const int a = prev_kf[k], b = next_kf[k];
+    const int src = a >= 0 ? a : b;
+    if (src < 0) continue;
+    s.frame_valid[k] = true;
+    // Biases: linear between two keyframes joined by a window, else the
+    // previous keyframe's.
+    double w = 0;
+    if (a >= 0 && b > a && covered(a, b)) w = double(k - kf[a]) / double(kf[b] - kf[a]);
+    for (int i = 0; i < 6; ++i) s.bias[k][i] = (1 - w) * ks.bias[src][i] + w * (b >= 0 ? ks.bias[b][i] : 0.0);
+    s.T_W_B[k] = ks.T_W_B[src];
+    s.v_W[k] = ks.v_W[src];
+  }
+  if (opt.use_imu) {
+    const FrameWindows win = PreintegrateFrameWindows(in, opt.imu_noise, s.td_s, s.bias);
+    for (int k = 1; k < nf; ++k) {
+      const int a = prev_kf[k];
+      if (a < 0 || kf[a] == k || prev_kf[k - 1] != a || !win.valid[k - 1]) continue;
+      SE3d T;
+      Eigen::Vector3d v;
+      PropagateState(win.pim[k - 1], GravityW(), SE3d::FromData(s.T_W_B[k - 1].data()),
+                     Eigen::Vector3d(s.v_W[k - 1].data()), &T, &v);
+      T.WriteData(s.T_W_B[k].data());
+      for (int i = 0; i < 3; ++i) s.v_W[k][i] = v[i];
+    }
+  }
+  const std::vector<bool> linked = ImuLinked(in, opt);
+  std::vector<int> nobs_frame(nf, 0);
+  for (const auto& o : in.observations) ++nobs_frame[o.frame_index];
+  res.frames.resize(nf);
+  for (int k = 0; k < nf; ++k) {
+    res.frames[k].frame = in.frames[k].frame;
+    if (!s.frame_valid[k]) {
+      res.frames[k].note = "no solved keyframe";
+    } else if (nobs_frame[k] < opt.min_observations_per_frame && !linked[k]) {
+      s.frame_valid[k] = false;
+      res.frames[k].note = "too few observations and no inertial link";
+    }
+  }
+
+  // Densify: structure-only over all observations, motion-only over all
+  // frames, rejection; densify_rounds times, then the structure once more.
+  std::vector<bool> use(no, true);
+  auto camera_poses = [&]() {
+    std::vector<SE3d> T(nf);
+    for (int k = 0; k < nf; ++k) T[k] = CameraPose(in, s, k);
+    return T;
+  };
+  const int rounds = std::max(1, opt.densify_rounds);
+  for (int round = 0; round <= rounds; ++round) {
+    const int npts = RefinePoints(in, camera_poses(), s.frame_valid, use, sigma, opt.huber_sigmas,
+                                  opt.num_threads, &s.points, &s.point_valid);
+    Progress(opt, "densify " + std::to_string(round + 1) + ": " + std::to_string(npts) +
+                      " landmarks from all frames");
+    if (round == rounds) break;
+    // Points held up to one similarity (scale and tilt: all frames' inertial
+    // data re-estimate them), which is then applied to every point.
+    double sim[3] = {1.0, 0.0, 0.0};
+    const BaOutcome o = BundleAdjust(in, opt, sigma, use, false, &s, &res.warnings, true,
+                                     opt.use_imu ? sim : nullptr);
+    if (opt.use_imu) {
+      const int f0 = int(std::find(s.frame_valid.begin(), s.frame_valid.end(), true) -
+                         s.frame_valid.begin());
+      const Eigen::Vector3d c(s.T_W_B[f0][4], s.T_W_B[f0][5], s.T_W_B[f0][6]);
+      for (size_t j = 0; j < s.points.size(); ++j) {
+        if (!s.point_valid[j]) continue;
+        const Eigen::Vector3d q =
+            SimilarityTransformPoint(sim, c, Eigen::Vector3d(s.points[j].data()));
+        for (int a = 0; a < 3; ++a) s.points[j][a] = q[a];
+      }
+      std::ostringstream m;
+      m << "densify " << round + 1 << ": structure scale 1 " << std::showpos << sim[0] - 1.0
+        << std::noshowpos << ", tilt "
+        << std::hypot(sim[1], sim[2]) * 180.0 / M_PI << " deg";
+      Progress(opt, m.str());
+    }
+    res.ceres_iterations += o.iterations;
+    Progress(opt, "densify " + std::to_string(round + 1) + ": all frames, " + o.message);
+    if (opt.use_imu) {
+      const ImuChi2 c = InertialChi2(in, opt, s);
+      if (c.windows > 0) {
+        Progress(opt, "densify: IMU chi2 per window: rotation " + std::to_string(c.th / c.windows) +
+                          ", velocity/position " + std::to_string(c.vp / c.windows) + " (" +
+                          std::to_string(c.windows) + " windows)");
+      }
+    }
+    if (!o.usable) return Result<SolveResult>::Fail("solve: Ceres failed: " + o.message);
+    RejectOutliers(in, s, opt, &use, &sigma);
+  }
+  res.noise_px = sigma;
+  res.timings.push_back({"densify", Seconds(t0)});
+  FinalizeResult(in, opt, linked, use, &res);
+  res.timings.push_back({"total", Seconds(t_all)});
+  return res;
+}
+
+}  // namespace
+
+Result<SolveResult> SolveLoaded(const SolverInput& in, const SolveOptions& opt) {
+  const int stride = KeyframeStride(opt, in);
+  if (stride > 1) return SolveKeyframed(in, opt, stride);
+  SolveResult res;
+  const auto t_all = Clock::now();
+  const int nf = int(in.frames.size());
+  const size_t no = in.observations.size();
+  for (const auto& w : in.warnings) res.warnings.push_back(w);
+  if (opt.use_imu && !in.has_imu) {
+    return Result<SolveResult>::Fail("solve: the shot has no inertial stream; use --no-imu");
+  }
+
+  // Initialisation.
+  auto t0 = Clock::now();
+  Progress(opt, opt.use_imu ? "init: gyro rotations, vision structure, inertial alignment"
+                           : "init: vision only (chained rotations, ray bundle adjustment)");
+  InitReport init;
+  SolveState& s = res.state;
+  const Status st = InitializeStates(in, opt, &s, &init);
+  if (!st.ok()) return Result<SolveResult>::Fail(st.error());
+  for (const auto& w : init.warnings) res.warnings.push_back(w);
+  res.timings.push_back({"init", Seconds(t0)});
+  {
+    std::ostringstream m;
+    m << "init: vision ray RMS " << init.vision_rms_px << " px";
+    if (opt.use_imu) {
+      m << ", joint " << init.joint_rms_px << " px; " << init.imu_windows << " IMU windows ("
+        << init.uncovered_windows << " not covered), scale " << init.scale << ", |g| "
+        << init.gravity_norm << ", b_a " << init.accel_bias.transpose() << " m/s^2";
+    }
+    m << ", median depth " << init.median_depth_m << " m, median parallax " << init.parallax_deg
+      << " deg";
+    Progress(opt, m.str());
+  }
+  if (init.parallax_deg < 0.5) {
+    res.warnings.push_back("little parallax (median " + std::to_string(init.parallax_deg) +
+                           " deg): depths and translation are weakly observed");
+  }
+
+  // Frames that cannot be solved: no IMU link and too few observations.
+  std::vector<int> nobs_frame(nf, 0);
+  for (const auto& o : in.observations) ++nobs_frame[o.frame_index];
+  const std::vector<bool> linked = ImuLinked(in, opt);
+  res.frames.resize(nf);
+  for (int k = 0; k < nf; ++k) {
+    res.frames[k].frame = in.frames[k].frame;
+    if (nobs_frame[k] < opt.min_observations_per_frame && !linked[k]) {
+      s.frame_valid[k] = false;
+      res.frames[k].note = "too few observations and no inertial link";
+    }
+  }
+
+  // Observations usable at the initial state.
+  std::vector<Eigen::Vector2d> r;
+  std::vector<bool> ok;
+  ComputeResiduals(in, s, &r, &ok);
+  std::vector<bool> use = ok;
+
+  double sigma = opt.noise_px > 0 ? opt.noise_px : opt.initial_noise_px;
+  // Stage 1: solve from the initialisation (the outlier rounds below rebuild
+  // the problem, i.e. relinearise the preintegration at the new biases and td).
+  t0 = Clock::now();
+  for (int pass = 0; pass < 1; ++pass) {
+    const BaOutcome o = BundleAdjust(in, opt, sigma, use, false, &s, &res.warnings);
+    res.ceres_iterations += o.iterations;
+    Progress(opt, "solve " + std::to_string(pass + 1) + ": " + o.message);
+    if (!o.usable) return Result<SolveResult>::Fail("solve: Ceres failed: " + o.message);
+    ComputeResiduals(in, s, &r, &ok);
+    for (size_t i = 0; i < no; ++i) use[i] = use[i] && ok[i];
+  }
+  res.timings.push_back({"bundle_adjustment", Seconds(t0)});
+
+  // Stage 2: outlier rejection rounds.
+  t0 = Clock::now();
+  BaOutcome last;
+  for (int round = 0; round < std::max(1, opt.outlier_rounds); ++round) {
+    if (opt.use_imu) {
+      const ImuChi2 c = InertialChi2(in, opt, s);
+      if (c.windows > 0) {
+        Progress(opt, "IMU chi2 per window: rotation " + std::to_string(c.th / c.windows) +
+                          ", velocity/position " + std::to_string(c.vp / c.windows) + " (" +
+                          std::to_string(c.windows) + " windows)");
+      }
+    }
+    RejectOutliers(in, s, opt, &use, &sigma);
+    const bool final_round = round + 1 >= std::max(1, opt.outlier_rounds);
+    last =
+        BundleAdjust(in, opt, sigma, use, final_round && opt.compute_covariance, &s, &res.warnings);
+    res.ceres_iterations += last.iterations;
+    Progress(opt, "re-solve " + std::to_string(round + 1) + ": " + last.message);
+    if (!last.usable) return Result<SolveResult>::Fail("solve: Ceres failed: " + last.message);
+  }
+  res.timings.push_back({"outliers_and_resolve", Seconds(t0)});
+  res.final_cost = last.cost;
+  res.td_sigma_s = last.td_sigma;
+  res.bias_sigma = last.bias_sigma;
+  res.scale_sigma_rel = last.scale_sigma_rel;
+  res.tilt_sigma_rad = last.tilt_sigma_rad;
+  res.covariance_ok = last.covariance_ok;
+  res.noise_px = sigma;
+
+  FinalizeResult(in, opt, linked, use, &res);
   res.timings.push_back({"total", Seconds(t_all)});
   return res;
 }

@@ -53,6 +53,16 @@ struct SolveOptions {
   double td_prior_sigma_s = 0.02;        // td ~ 0 +- 20 ms
   int min_observations_per_frame = 6;    // fewer inliers and no IMU: frame not solved
   bool compute_covariance = true;
+  // Long shots (docs/solver.md "Long shots: keyframes"; solver/keyframes.h):
+  // solved on every keyframe_stride-th frame, then densified to every frame.
+  // 0: automatic: a shot of more than keyframe_auto_frames frames gets the
+  // stride at which the median track spans keyframe_track_span keyframes
+  // (median observations per track / span, rounded, within 2..16); shorter
+  // shots every frame (stride 1).
+  int keyframe_stride = 0;
+  int keyframe_auto_frames = 300;
+  double keyframe_track_span = 8.0;
+  int densify_rounds = 2;  // structure-only + motion-only rounds, each with rejection
   std::function<void(const std::string&)> progress;  // stderr lines from the CLI
 };
 

@@ -12,6 +12,7 @@
 #include "core/frames.h"
 #include "imu/preintegration_factor.h"
 #include "lie/so3.h"
+#include "solver/residuals.h"
 
 namespace pt {
 namespace {
@@ -639,6 +640,7 @@ bool VisionSeed::RelativePose(const Pair& pr, const Mat3& R_guess, Mat3* R_ab, V
       so.num_threads = 1;
       ceres::Solver::Summary summary;
       ceres::Solve(so, &problem, &summary);
+      LogCeresSummary("init: seed relative pose", summary);
       if (!summary.IsSolutionUsable()) continue;
       const Mat3 R = R0 * SO3d::exp(phi).matrix();
       for (double sign : {1.0, -1.0}) {
@@ -739,6 +741,7 @@ bool VisionSeed::Resect(int k, int ref) {
   so.num_threads = 1;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
+  LogCeresSummary("init: seed resection", summary);
   R_[k] = R_[k] * SO3d::exp(phi).matrix();
   return summary.IsSolutionUsable();
 }
@@ -783,6 +786,7 @@ void VisionSeed::Adjust(int fixed_frame, int iterations) {
   so.linear_solver_ordering = ordering;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
+  LogCeresSummary("init: seed adjustment", summary);
   for (int k = 0; k < nf_; ++k) {
     if (added_[k]) R_[k] = R_[k] * SO3d::exp(phi[k]).matrix();
   }
@@ -1054,6 +1058,7 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
     so.linear_solver_ordering = ordering;
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
+    LogCeresSummary("init: vision stage A", summary);
     if (summary.termination_type == ceres::FAILURE) {
       return Status::Fail("initialisation (vision stage): " + summary.message);
     }
@@ -1127,6 +1132,7 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
       }
       ceres::Solver::Summary summary;
       ceres::Solve(so, &problem, &summary);
+      LogCeresSummary("init: inertial alignment B", summary);
       if (summary.termination_type == ceres::FAILURE) {
         return Status::Fail("initialisation (inertial alignment): " + summary.message);
       }
@@ -1185,6 +1191,7 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
     jo.linear_solver_ordering = ordering;
     ceres::Solver::Summary js;
     ceres::Solve(jo, &joint, &js);
+    LogCeresSummary("init: joint stage C", js);
     report->joint_rms_px = RayRmsPx(input, rays, R, p, rho, 20.0);
     const bool bad = js.termination_type == ceres::FAILURE || !g_G.allFinite() ||
                      report->joint_rms_px > 1.5 * report->vision_rms_px + 0.5 * sigma;
