@@ -78,6 +78,14 @@ Status WriteReportJson(const std::string& path, const SolverInput& in, const Sol
                     {"inliers", res.inliers},
                     {"rejected", res.rejected}};
   j["landmarks"] = res.landmarks;
+  j["keyframes"] = {
+      {"stride", res.keyframe_stride},
+      {"count", res.keyframe_stride > 1 ? res.keyframes : int(in.frames.size())},
+      {"note", res.keyframe_stride > 1
+                   ? "long shot: solved on every stride-th frame, then densified to all frames "
+                     "(docs/solver.md \"Long shots: keyframes\"); covariance from the keyframe "
+                     "solve"
+                   : "every frame solved jointly"}};
   // Biases: first solved frame with an inertial link, and the mean.
   nlohmann::json b;
   if (opt.use_imu) {

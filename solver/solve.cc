@@ -712,6 +712,8 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
   res.covariance_ok = kr->covariance_ok;
   res.ceres_iterations = kr->ceres_iterations;
   res.final_cost = kr->final_cost;
+  res.keyframe_stride = stride;
+  res.keyframes = int(kf.size());
   double sigma = kr->noise_px;
 
   // Every frame's state from the keyframes: keyframes copied; a frame in

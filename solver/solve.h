@@ -107,6 +107,10 @@ struct SolveResult {
   // directions of the gauge), rad: sqrt(trace) of their 2x2 covariance.
   double tilt_sigma_rad = 0;
   bool covariance_ok = false;
+  // Keyframed solve (long shots): the stride and number of keyframes the
+  // solve ran on before densifying (stride 1: every frame, not keyframed).
+  int keyframe_stride = 1;
+  int keyframes = 0;
   int ceres_iterations = 0;
   double final_cost = 0;
   std::vector<StageTiming> timings;

@@ -86,6 +86,7 @@ const Solved& SolveScenario(const std::string& scenario, int frames, const std::
   opt.num_threads = 2;
   if (flag == "no-pupil-shift") opt.pupil_shift = false;
   if (flag == "fixed-focus") opt.fixed_focus = true;
+  if (flag == "keyframes3") opt.keyframe_stride = 3;
   auto r = SolveShot(s->shot, opt, &s->input);
   if (!r.ok()) throw std::runtime_error(r.error());
   s->result = r.value();
@@ -174,6 +175,37 @@ TEST(ScenarioSolve, Dolly) {
   const Solved& s = SolveScenario("dolly", 48, "");
   CheckCommon(s);
   EXPECT_LE(s.ev.position_rmse_m, 0.0015 * s.ev.path_length_m);
+}
+
+// crane_long at 400 frames (the test size; 2000 in the README's table): more
+// than SolveOptions::keyframe_auto_frames, so it is solved on keyframes and
+// densified (docs/solver.md "Long shots: keyframes"); the targets are those
+// of the full solve.
+TEST(ScenarioSolve, CraneLongKeyframed) {
+  const Solved& s = SolveScenario("crane_long", 400, "");
+  std::cerr << "crane_long 400: keyframe stride " << s.result.keyframe_stride << ", "
+            << s.result.keyframes << " keyframes, position RMSE " << s.ev.position_rmse_m * 1e3
+            << " mm = " << 100.0 * s.ev.position_rmse_m / s.ev.path_length_m << " % of "
+            << s.ev.path_length_m << " m\n";
+  EXPECT_GT(s.result.keyframe_stride, 1);
+  EXPECT_LT(s.result.keyframes, 400 / 2 + 2);
+  CheckCommon(s);
+  EXPECT_LE(s.ev.position_rmse_m, 0.0015 * s.ev.path_length_m);
+  EXPECT_LE(s.ev_rot.rotation_rmse_deg, 0.02);
+}
+
+// The keyframed path forced onto handheld (96 frames, every third frame a
+// keyframe): a shot that turns and shakes, where the frames between
+// keyframes carry most of the motion; the handheld targets must hold.
+TEST(ScenarioSolve, HandheldKeyframedStride3) {
+  const Solved& s = SolveScenario("handheld", 96, "keyframes3");
+  EXPECT_EQ(s.result.keyframe_stride, 3);
+  EXPECT_EQ(s.result.keyframes, 33);
+  CheckCommon(s);
+  EXPECT_LE(s.ev.position_rmse_m, 2e-3);
+  EXPECT_LE(s.ev_rot.rotation_rmse_deg, 0.02);
+  ASSERT_TRUE(s.ev.td_error_s.has_value());
+  EXPECT_LE(std::abs(*s.ev.td_error_s), 0.5e-3);
 }
 
 TEST(ScenarioSolve, NodalPan) {
