@@ -5,7 +5,9 @@
 // And the synthetic crane_long scenario (~200 tracks a frame) at 500, 1000
 // and 2000 frames (issue 5 "Speed": 2000 frames in at most 60 s wall on 2
 // cores, peak memory under 2 GB; the growth with shot length should be close
-// to linear). Each shot is generated (seed 1, outside the timing) into
+// to linear). Shots of more than 300 frames are solved on keyframes and
+// densified (docs/solver.md "Long shots: keyframes"; the label gives the
+// stride). Each shot is generated (seed 1, outside the timing) into
 // /tmp/pupiltrack_bench_crane_N. Peak RSS is the process' so far: run one size
 // per process for a clean memory figure:
 //   ./build/bench/bench_solve --benchmark_filter='CraneLong/frames:2000'
@@ -28,27 +30,33 @@ double PeakRssMb() {
   return double(u.ru_maxrss) / 1024.0;  // Linux: kilobytes
 }
 
-void BM_SolveHandheld48(benchmark::State& state) {
-  const std::string shot = std::string(PT_SHARED_DIR) + "/reference/sample_shots/handheld_48";
-  pt::SolveOptions opt;
-  opt.num_threads = int(state.range(0));
-  opt.compute_covariance = state.range(1) != 0;
-  double rms = 0;
-  int inliers = 0;
+// Solves `shot` once per benchmark iteration; the label says what the solve
+// did (a label: a double counter printed garbage with this benchmark build).
+void RunSolve(benchmark::State& state, const std::string& shot, const pt::SolveOptions& opt) {
+  pt::SolveResult res;
   for (auto _ : state) {
     auto r = pt::SolveShot(shot, opt);
     if (!r.ok()) {
       state.SkipWithError(r.error().c_str());
       return;
     }
-    rms = r->rms_px;
-    inliers = r->inliers;
+    res = std::move(r.value());
   }
-  // As a label (a double counter printed garbage with this benchmark build).
-  char label[96];
-  std::snprintf(label, sizeof(label), "rms_px=%.4f inliers=%d peak_rss_mb=%.1f", rms, inliers,
-                PeakRssMb());
+  char label[192];
+  std::snprintf(label, sizeof(label),
+                "observations=%d inliers=%d rms_px=%.4f keyframe_stride=%d keyframes=%d "
+                "peak_rss_mb=%.1f",
+                res.observations, res.inliers, res.rms_px, res.keyframe_stride,
+                res.keyframe_stride > 1 ? res.keyframes : int(res.frames.size()), PeakRssMb());
   state.SetLabel(label);
+}
+
+void BM_SolveHandheld48(benchmark::State& state) {
+  const std::string shot = std::string(PT_SHARED_DIR) + "/reference/sample_shots/handheld_48";
+  pt::SolveOptions opt;
+  opt.num_threads = int(state.range(0));
+  opt.compute_covariance = state.range(1) != 0;
+  RunSolve(state, shot, opt);
 }
 BENCHMARK(BM_SolveHandheld48)
     ->ArgNames({"threads", "covariance"})
@@ -71,21 +79,7 @@ void BM_SolveCraneLong(benchmark::State& state) {
   }
   pt::SolveOptions opt;
   opt.num_threads = 2;
-  double rms = 0;
-  int observations = 0;
-  for (auto _ : state) {
-    auto r = pt::SolveShot(shot, opt);
-    if (!r.ok()) {
-      state.SkipWithError(r.error().c_str());
-      return;
-    }
-    rms = r->rms_px;
-    observations = r->observations;
-  }
-  char label[128];
-  std::snprintf(label, sizeof(label), "observations=%d rms_px=%.4f peak_rss_mb=%.1f", observations,
-                rms, PeakRssMb());
-  state.SetLabel(label);
+  RunSolve(state, shot, opt);
 }
 BENCHMARK(BM_SolveCraneLong)
     ->ArgName("frames")
