@@ -763,6 +763,15 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
     for (int i = 0; i < 6; ++i) s.bias[k][i] = (1 - w) * ks.bias[src][i] + w * (b >= 0 ? ks.bias[b][i] : 0.0);
     s.T_W_B[k] = ks.T_W_B[src];
     s.v_W[k] = ks.v_W[src];
+    if (!opt.use_imu && a >= 0 && b > a) {
+      // No inertial prediction: the pose interpolated between the keyframes
+      // (rotation along the geodesic, translation linear).
+      const SE3d Ta = SE3d::FromData(ks.T_W_B[a].data());
+      const SE3d Tb = SE3d::FromData(ks.T_W_B[b].data());
+      const double u = double(k - kf[a]) / double(kf[b] - kf[a]);
+      const SO3d R = Ta.so3() * SO3d::exp(u * (Ta.so3().inverse() * Tb.so3()).log());
+      SE3d(R, (1 - u) * Ta.translation() + u * Tb.translation()).WriteData(s.T_W_B[k].data());
+    }
   }
   if (opt.use_imu) {
     const FrameWindows win = PreintegrateFrameWindows(in, opt.imu_noise, s.td_s, s.bias);
@@ -791,21 +800,24 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
     }
   }
 
-  // Densify: structure-only over all observations, motion-only over all
-  // frames, rejection; densify_rounds times, then the structure once more.
-  std::vector<bool> use(no, true);
+  // Densify, densify_rounds times: a motion-only adjustment of all frames
+  // (landmarks held), rejection over all observations, structure-only
+  // refinement of every landmark from all its observations (the landmarks
+  // the keyframes did not see are triangulated there); then the final
+  // rejection.
   auto camera_poses = [&]() {
     std::vector<SE3d> T(nf);
     for (int k = 0; k < nf; ++k) T[k] = CameraPose(in, s, k);
     return T;
   };
+  std::vector<bool> use;
+  {
+    std::vector<Eigen::Vector2d> r;
+    ComputeResiduals(in, s, &r, &use);  // the keyframe landmarks that project
+  }
   const int rounds = std::max(1, opt.densify_rounds);
-  for (int round = 0; round <= rounds; ++round) {
-    const int npts = RefinePoints(in, camera_poses(), s.frame_valid, use, sigma, opt.huber_sigmas,
-                                  opt.num_threads, &s.points, &s.point_valid);
-    Progress(opt, "densify " + std::to_string(round + 1) + ": " + std::to_string(npts) +
-                      " landmarks from all frames");
-    if (round == rounds) break;
+  for (int round = 0; round < rounds; ++round) {
+    if (round > 0) RejectOutliers(in, s, opt, &use, &sigma);
     // Points held up to one similarity (scale and tilt: all frames' inertial
     // data re-estimate them), which is then applied to every point.
     double sim[3] = {1.0, 0.0, 0.0};
@@ -839,7 +851,16 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
     }
     if (!o.usable) return Result<SolveResult>::Fail("solve: Ceres failed: " + o.message);
     RejectOutliers(in, s, opt, &use, &sigma);
+    std::vector<bool> candidate = use;  // inliers, and every observation of an unsolved landmark
+    for (size_t i = 0; i < no; ++i) {
+      if (!s.point_valid[in.observations[i].landmark_index]) candidate[i] = true;
+    }
+    const int npts = RefinePoints(in, camera_poses(), s.frame_valid, candidate, sigma,
+                                  opt.huber_sigmas, opt.num_threads, &s.points, &s.point_valid);
+    Progress(opt, "densify " + std::to_string(round + 1) + ": " + std::to_string(npts) +
+                      " landmarks from all frames");
   }
+  RejectOutliers(in, s, opt, &use, &sigma);
   res.noise_px = sigma;
   res.timings.push_back({"densify", Seconds(t0)});
   FinalizeResult(in, opt, linked, use, &res);

@@ -87,6 +87,7 @@ const Solved& SolveScenario(const std::string& scenario, int frames, const std::
   if (flag == "no-pupil-shift") opt.pupil_shift = false;
   if (flag == "fixed-focus") opt.fixed_focus = true;
   if (flag == "keyframes3") opt.keyframe_stride = 3;
+  if (flag == "no-imu") opt.use_imu = false;
   auto r = SolveShot(s->shot, opt, &s->input);
   if (!r.ok()) throw std::runtime_error(r.error());
   s->result = r.value();
@@ -192,6 +193,22 @@ TEST(ScenarioSolve, CraneLongKeyframed) {
   CheckCommon(s);
   EXPECT_LE(s.ev.position_rmse_m, 0.0015 * s.ev.path_length_m);
   EXPECT_LE(s.ev_rot.rotation_rmse_deg, 0.02);
+}
+
+// Vision only on the keyframed path: no inertial prediction between the
+// keyframes (poses interpolated, then resected); vision-only targets of the
+// no_imu test (RMS within 15 % of the track noise, rotation after the
+// similarity alignment within 0.02 deg).
+TEST(ScenarioSolve, CraneLongKeyframedNoImu) {
+  const Solved& s = SolveScenario("crane_long", 400, "no-imu");
+  EXPECT_GT(s.result.keyframe_stride, 1);
+  EXPECT_EQ(s.ev.matched_frames, int(s.input.frames.size()));
+  const double sigma = s.params["tracks"]["sigma_px"].get<double>();
+  EXPECT_NEAR(s.result.rms_px, sigma, 0.15 * sigma);
+  EXPECT_LE(s.ev.rotation_rmse_deg, 0.02);
+  for (const char* f : {"camera.csv", "points.csv", "report.json"}) {
+    EXPECT_FALSE(FileHasNonFinite(s.out + "/" + f)) << f;
+  }
 }
 
 // The keyframed path forced onto handheld (96 frames, every third frame a
