@@ -308,6 +308,16 @@ ImuChi2 InertialChi2(const SolverInput& in, const SolveOptions& opt, const Solve
   return c;
 }
 
+// Progress line: the inertial chi-square per window (InertialChi2).
+void ProgressInertialChi2(const SolverInput& in, const SolveOptions& opt, const SolveState& s,
+                          const std::string& prefix) {
+  const ImuChi2 c = InertialChi2(in, opt, s);
+  if (c.windows == 0) return;
+  Progress(opt, prefix + "IMU chi2 per window: rotation " + std::to_string(c.th / c.windows) +
+                    ", velocity/position " + std::to_string(c.vp / c.windows) + " (" +
+                    std::to_string(c.windows) + " windows)");
+}
+
 struct BaOutcome {
   int iterations = 0;
   double cost = 0;
@@ -841,14 +851,7 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
     }
     res.ceres_iterations += o.iterations;
     Progress(opt, "densify " + std::to_string(round + 1) + ": all frames, " + o.message);
-    if (opt.use_imu) {
-      const ImuChi2 c = InertialChi2(in, opt, s);
-      if (c.windows > 0) {
-        Progress(opt, "densify: IMU chi2 per window: rotation " + std::to_string(c.th / c.windows) +
-                          ", velocity/position " + std::to_string(c.vp / c.windows) + " (" +
-                          std::to_string(c.windows) + " windows)");
-      }
-    }
+    if (opt.use_imu) ProgressInertialChi2(in, opt, s, "densify: ");
     if (!o.usable) return Result<SolveResult>::Fail("solve: Ceres failed: " + o.message);
     RejectOutliers(in, s, opt, &use, &sigma);
     std::vector<bool> candidate = use;  // inliers, and every observation of an unsolved landmark
@@ -946,14 +949,7 @@ Result<SolveResult> SolveLoaded(const SolverInput& in, const SolveOptions& opt) 
   t0 = Clock::now();
   BaOutcome last;
   for (int round = 0; round < std::max(1, opt.outlier_rounds); ++round) {
-    if (opt.use_imu) {
-      const ImuChi2 c = InertialChi2(in, opt, s);
-      if (c.windows > 0) {
-        Progress(opt, "IMU chi2 per window: rotation " + std::to_string(c.th / c.windows) +
-                          ", velocity/position " + std::to_string(c.vp / c.windows) + " (" +
-                          std::to_string(c.windows) + " windows)");
-      }
-    }
+    if (opt.use_imu) ProgressInertialChi2(in, opt, s, "");
     RejectOutliers(in, s, opt, &use, &sigma);
     const bool final_round = round + 1 >= std::max(1, opt.outlier_rounds);
     last =
