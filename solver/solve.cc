@@ -656,12 +656,26 @@ void FinalizeResult(const SolverInput& in, const SolveOptions& opt, const std::v
       s.frame_valid[k] = false;
       f.note = "too few inliers and no inertial link";
     }
+    // Most of a frame's tracks disagreeing with the solution: not solved
+    // (a failed solve, not an outlier-rich frame: generated outliers are 2 %).
+    if (s.frame_valid[k] && f.observations >= opt.min_observations_per_frame &&
+        f.inliers < opt.min_inlier_fraction * f.observations) {
+      s.frame_valid[k] = false;
+      f.note = "most observations disagree with the solution (" + std::to_string(f.inliers) +
+               " inliers of " + std::to_string(f.observations) + ")";
+    }
     f.solved = s.frame_valid[k];
     if (!f.solved) {
       res.warnings.push_back("frame " + std::to_string(f.frame) + " not solved: " + f.note);
     }
   }
   res.landmarks = int(std::count(s.point_valid.begin(), s.point_valid.end(), true));
+  if (res.observations > 0 && res.inliers < opt.degraded_inlier_fraction * res.observations) {
+    res.warnings.push_back("solve degraded: only " +
+                           std::to_string(100.0 * res.inliers / res.observations) +
+                           " % of the observations are inliers (the solution disagrees with "
+                           "most tracks; check the frames not solved)");
+  }
 }
 
 // Frames with an inertial window on either side (covered by the stream).

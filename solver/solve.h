@@ -52,6 +52,11 @@ struct SolveOptions {
   double gyro_bias_prior_sigma = 0.01;   // rad/s
   double td_prior_sigma_s = 0.02;        // td ~ 0 +- 20 ms
   int min_observations_per_frame = 6;    // fewer inliers and no IMU: frame not solved
+  // A frame with at least min_observations_per_frame observations of which
+  // fewer than this fraction are inliers is not solved; fewer than
+  // degraded_inlier_fraction inliers overall: a "solve degraded" warning.
+  double min_inlier_fraction = 0.5;
+  double degraded_inlier_fraction = 0.8;
   bool compute_covariance = true;
   // Long shots (docs/solver.md "Long shots: keyframes"; solver/keyframes.h):
   // solved on every keyframe_stride-th frame, then densified to every frame.
