@@ -17,6 +17,7 @@ namespace {
 struct SolveArgs {
   std::string shot, out, tracks;
   bool no_imu = false, no_pupil_shift = false, fixed_focus = false, quiet = false;
+  bool no_imu_noise_estimation = false;
   bool single_pass = false;
   int threads = 2;
   int keyframe_stride = 0;
@@ -57,6 +58,10 @@ void Setup(CLI::App& app) {
   cmd->add_flag("--no-imu", args->no_imu,
                 "no inertial residuals, vision-only bundle adjustment (kdi.bin is not read; "
                 "rotations seeded from the tracks); output is not gravity-aligned nor metric");
+  cmd->add_flag("--no-imu-noise-estimation", args->no_imu_noise_estimation,
+                "keep the assumed IMU noise densities (MEMS class) instead of estimating "
+                "accelerometer and gyro variance factors from the inertial residuals "
+                "(report.json \"imu_noise_scale\"; docs/solver.md)");
   cmd->add_flag("--no-pupil-shift", args->no_pupil_shift,
                 "central camera: ignore the entrance-pupil shift S1 r^2 + S2 r^4");
   cmd->add_flag("--fixed-focus", args->fixed_focus,
@@ -81,6 +86,7 @@ void Setup(CLI::App& app) {
     opt.use_imu = !args->no_imu;
     opt.pupil_shift = !args->no_pupil_shift;
     opt.fixed_focus = args->fixed_focus;
+    opt.estimate_imu_noise = !args->no_imu_noise_estimation;
     opt.num_threads = args->threads;
     opt.noise_px = args->noise_px;
     opt.keyframe_stride = args->keyframe_stride;

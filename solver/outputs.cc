@@ -108,6 +108,16 @@ Status WriteReportJson(const std::string& path, const SolverInput& in, const Sol
                         {"note", "exposure = poll time + td, lens clock"}};
     j["gravity_tilt"] = {{"sigma_deg", Num(res.tilt_sigma_rad * 180.0 / M_PI)},
                          {"note", "1-sigma of the gravity direction (first frame tilt)"}};
+    j["imu_noise_scale"] = {
+        {"estimated", res.imu_noise_estimated},
+        {"accel", Num(res.imu_noise_scale_accel)},
+        {"gyro", Num(res.imu_noise_scale_gyro)},
+        {"accel_relative_sigma", Num(res.imu_noise_scale_rel_sigma_accel)},
+        {"gyro_relative_sigma", Num(res.imu_noise_scale_rel_sigma_gyro)},
+        {"note",
+         "variance factors (true / assumed noise variance, white noise and bias random walk) "
+         "the final solve used; estimated from the inertial residuals (variance component "
+         "estimation) unless --no-imu-noise-estimation"}};
     j["scale"] = {{"relative_sigma", Num(res.scale_sigma_rel)},
                   {"note",
                    "1-sigma of the first-to-last body distance over that distance "

@@ -14,6 +14,7 @@
 #include "core/frames.h"
 #include "imu/preintegration_factor.h"
 #include "lie/manifold.h"
+#include "solver/imu_weights.h"
 #include "solver/keyframes.h"
 #include "solver/residuals.h"
 #include "solver/vi_init.h"
@@ -327,10 +328,12 @@ struct BaOutcome {
 // of the whole structure about the first frame's position when sim is given
 // (ReprojectionSimilarityCost; IMU-aided solves), fixed otherwise; every
 // frame's pose, velocity and biases and td are solved.
+// vce: the sums of the IMU noise estimate at the solution (solver/imu_weights.h;
+// blocks = 0 when not computed).
 BaOutcome BundleAdjust(const SolverInput& in, const SolveOptions& opt, double sigma_px,
                        const std::vector<bool>& use, bool covariance, SolveState* s,
                        std::vector<std::string>* warnings, bool motion_only = false,
-                       double* sim = nullptr) {
+                       double* sim = nullptr, VceSums* vce = nullptr) {
   BaOutcome out;
   const int nf = int(in.frames.size());
   const int nl = int(in.track_ids.size());
@@ -348,6 +351,14 @@ BaOutcome BundleAdjust(const SolverInput& in, const SolveOptions& opt, double si
   const double td_lin = s->td_s;
   FrameWindows win;
   if (opt.use_imu) win = PreintegrateFrameWindows(in, opt.imu_noise, td_lin, s->bias);
+  // The accelerometer / gyro parts of the window covariances (IMU noise estimate).
+  std::vector<SolveWindow> win_a, win_g;
+  std::vector<VceBlock> vce_blocks;
+  if (opt.use_imu && vce) {
+    *vce = VceSums{};
+    win_a = SolveWindows(*s, PreintegrateFrameWindows(in, AccelOnlyNoise(opt.imu_noise), td_lin, s->bias));
+    win_g = SolveWindows(*s, PreintegrateFrameWindows(in, GyroOnlyNoise(opt.imu_noise), td_lin, s->bias));
+  }
 
   int first = -1, last = -1;
   for (int k = 0; k < nf; ++k) {
@@ -405,7 +416,9 @@ BaOutcome BundleAdjust(const SolverInput& in, const SolveOptions& opt, double si
   bool any_imu = false;
   double* td = &s->td_s;
   if (opt.use_imu) {
-    for (const SolveWindow& w : SolveWindows(*s, win)) {
+    const std::vector<SolveWindow> wins = SolveWindows(*s, win);
+    for (size_t wi = 0; wi < wins.size(); ++wi) {
+      const SolveWindow& w = wins[wi];
       ceres::CostFunction* imu_cost = nullptr;
       ceres::CostFunction* rw_cost = nullptr;
       try {
@@ -419,11 +432,18 @@ BaOutcome BundleAdjust(const SolverInput& in, const SolveOptions& opt, double si
       if (imu_cost && rw_cost) {
         add_pose(w.prev);
         add_pose(w.k);
-        problem.AddResidualBlock(imu_cost, nullptr, s->T_W_B[w.prev].data(),
-                                 s->v_W[w.prev].data(), s->bias[w.prev].data(),
-                                 s->T_W_B[w.k].data(), s->v_W[w.k].data(), td);
-        problem.AddResidualBlock(rw_cost, nullptr, s->bias[w.prev].data(), s->bias[w.k].data());
+        const auto id_imu = problem.AddResidualBlock(
+            imu_cost, nullptr, s->T_W_B[w.prev].data(), s->v_W[w.prev].data(),
+            s->bias[w.prev].data(), s->T_W_B[w.k].data(), s->v_W[w.k].data(), td);
+        const auto id_rw = problem.AddResidualBlock(rw_cost, nullptr, s->bias[w.prev].data(),
+                                                    s->bias[w.k].data());
         any_imu = true;
+        if (vce && wi < win_a.size() && wi < win_g.size() && win_a[wi].k == w.k &&
+            win_g[wi].k == w.k) {
+          vce_blocks.push_back({id_imu, w.pim.cov, win_a[wi].pim.cov, win_g[wi].pim.cov});
+          vce_blocks.push_back({id_rw, w.pim.bias_rw_cov, win_a[wi].pim.bias_rw_cov,
+                                win_g[wi].pim.bias_rw_cov});
+        }
       }
     }
   }
@@ -494,7 +514,8 @@ BaOutcome BundleAdjust(const SolverInput& in, const SolveOptions& opt, double si
   out.message = summary.BriefReport();
   LogCeresSummary(motion_only ? "motion-only adjustment" : "bundle adjustment", summary);
 
-  if (covariance && out.usable && any_imu) {
+  const bool want_vce = vce && out.usable && !vce_blocks.empty();
+  if ((covariance || want_vce) && out.usable && any_imu) {
     int fb = -1;
     for (int k = first; k <= last && fb < 0; ++k) {
       if (problem.HasParameterBlock(s->bias[k].data())) fb = k;
@@ -520,9 +541,27 @@ BaOutcome BundleAdjust(const SolverInput& in, const SolveOptions& opt, double si
       wanted.push_back(s->T_W_B[first].data());
     }
     if (has_last) wanted.push_back(s->T_W_B[last].data());
+    // The IMU noise estimate needs the covariance of every non-landmark block
+    // (a dense nc x nc solve; up to kMaxVceUnknowns).
+    constexpr int kMaxVceUnknowns = 6000;
+    int nc_all = 0;
+    for (double* b : others) nc_all += problem.ParameterBlockTangentSize(b);
+    const bool vce_here = want_vce && nc_all <= kMaxVceUnknowns;
+    if (want_vce && !vce_here) {
+      warnings->push_back("IMU noise estimation skipped: " + std::to_string(nc_all) +
+                          " unknowns (more than " + std::to_string(kMaxVceUnknowns) + ")");
+    }
+    if (vce_here) wanted.assign(others.begin(), others.end());
     MarginalCovarianceResult mc = MarginalCovariance(&problem, others, point_blocks, wanted);
-    const bool computed = mc.ok;
-    if (mc.rank_deficiency > 0) {
+    if (vce_here && mc.ok) {
+      try {
+        *vce = AccumulateVarianceComponents(&problem, others, mc.offset, mc.cov, vce_blocks);
+      } catch (const std::exception& e) {
+        warnings->push_back(e.what());
+      }
+    }
+    const bool computed = mc.ok && covariance;
+    if (covariance && mc.rank_deficiency > 0) {
       warnings->push_back("covariance: " + std::to_string(mc.rank_deficiency) +
                           " unobservable direction(s) (pseudo-inverse used)");
     }
@@ -550,7 +589,7 @@ BaOutcome BundleAdjust(const SolverInput& in, const SolveOptions& opt, double si
         }
       }
       out.covariance_ok = true;
-    } else {
+    } else if (covariance) {
       warnings->push_back("covariance: not computed (" + mc.message + ")");
     }
   }
@@ -712,7 +751,16 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
   res.covariance_ok = kr->covariance_ok;
   res.ceres_iterations = kr->ceres_iterations;
   res.final_cost = kr->final_cost;
+  res.imu_noise_estimated = kr->imu_noise_estimated;
+  res.imu_noise_scale_accel = kr->imu_noise_scale_accel;
+  res.imu_noise_scale_gyro = kr->imu_noise_scale_gyro;
+  res.imu_noise_scale_rel_sigma_accel = kr->imu_noise_scale_rel_sigma_accel;
+  res.imu_noise_scale_rel_sigma_gyro = kr->imu_noise_scale_rel_sigma_gyro;
   double sigma = kr->noise_px;
+  // The densify at the keyframe solve's IMU noise (estimated or assumed).
+  SolveOptions dopt = opt;
+  dopt.imu_noise =
+      ScaledImuNoise(opt.imu_noise, {kr->imu_noise_scale_accel, kr->imu_noise_scale_gyro});
 
   // Every frame's state from the keyframes: keyframes copied; a frame in
   // between predicted by the IMU from the previous solved keyframe (biases
@@ -807,7 +855,7 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
     // Points held up to one similarity (scale and tilt: all frames' inertial
     // data re-estimate them), which is then applied to every point.
     double sim[3] = {1.0, 0.0, 0.0};
-    const BaOutcome o = BundleAdjust(in, opt, sigma, use, false, &s, &res.warnings, true,
+    const BaOutcome o = BundleAdjust(in, dopt, sigma, use, false, &s, &res.warnings, true,
                                      opt.use_imu ? sim : nullptr);
     if (opt.use_imu) {
       const int f0 = int(std::find(s.frame_valid.begin(), s.frame_valid.end(), true) -
@@ -828,7 +876,7 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
     res.ceres_iterations += o.iterations;
     Progress(opt, "densify " + std::to_string(round + 1) + ": all frames, " + o.message);
     if (opt.use_imu) {
-      const ImuChi2 c = InertialChi2(in, opt, s);
+      const ImuChi2 c = InertialChi2(in, dopt, s);
       if (c.windows > 0) {
         Progress(opt, "densify: IMU chi2 per window: rotation " + std::to_string(c.th / c.windows) +
                           ", velocity/position " + std::to_string(c.vp / c.windows) + " (" +
@@ -919,26 +967,53 @@ Result<SolveResult> SolveLoaded(const SolverInput& in, const SolveOptions& opt) 
   }
   res.timings.push_back({"bundle_adjustment", Seconds(t0)});
 
-  // Stage 2: outlier rejection rounds.
+  // Stage 2: outlier rejection rounds, then (IMU noise estimation) re-solves
+  // at the estimated noise until the factors settle (solver/imu_weights.h).
+  // Every solve from the last outlier round on may be the final one: each
+  // computes the covariance.
   t0 = Clock::now();
   BaOutcome last;
-  for (int round = 0; round < std::max(1, opt.outlier_rounds); ++round) {
-    if (opt.use_imu) {
-      const ImuChi2 c = InertialChi2(in, opt, s);
-      if (c.windows > 0) {
-        Progress(opt, "IMU chi2 per window: rotation " + std::to_string(c.th / c.windows) +
-                          ", velocity/position " + std::to_string(c.vp / c.windows) + " (" +
-                          std::to_string(c.windows) + " windows)");
+  const int rounds = std::max(1, opt.outlier_rounds);
+  const bool vce = opt.use_imu && opt.estimate_imu_noise;
+  ImuNoiseScale scale;     // factors of the next solve
+  VceUpdate est;           // the estimate from the last solve
+  SolveOptions ropt = opt;  // opt with the scaled IMU noise
+  for (int round = 0; round < rounds + (vce ? std::max(0, opt.imu_noise_iterations) : 0); ++round) {
+    if (round < rounds) {
+      if (opt.use_imu) {
+        const ImuChi2 c = InertialChi2(in, ropt, s);
+        if (c.windows > 0) {
+          Progress(opt, "IMU chi2 per window: rotation " + std::to_string(c.th / c.windows) +
+                            ", velocity/position " + std::to_string(c.vp / c.windows) + " (" +
+                            std::to_string(c.windows) + " windows)");
+        }
       }
+      RejectOutliers(in, s, opt, &use, &sigma);
+    } else if (!est.ok || (std::abs(est.scale.accel / scale.accel - 1.0) < opt.imu_noise_tolerance &&
+                           std::abs(est.scale.gyro / scale.gyro - 1.0) < opt.imu_noise_tolerance)) {
+      break;  // settled: the last solve's noise is the estimate
     }
-    RejectOutliers(in, s, opt, &use, &sigma);
-    const bool final_round = round + 1 >= std::max(1, opt.outlier_rounds);
-    last =
-        BundleAdjust(in, opt, sigma, use, final_round && opt.compute_covariance, &s, &res.warnings);
+    if (est.ok) scale = est.scale;
+    ropt.imu_noise = ScaledImuNoise(opt.imu_noise, scale);
+    VceSums sums;
+    last = BundleAdjust(in, ropt, sigma, use, round + 1 >= rounds && opt.compute_covariance, &s,
+                        &res.warnings, false, nullptr, vce ? &sums : nullptr);
     res.ceres_iterations += last.iterations;
     Progress(opt, "re-solve " + std::to_string(round + 1) + ": " + last.message);
     if (!last.usable) return Result<SolveResult>::Fail("solve: Ceres failed: " + last.message);
+    if (vce && sums.blocks > 0) {
+      est = UpdateVarianceFactors(scale, sums, opt.imu_noise_scale_min, opt.imu_noise_scale_max);
+      Progress(opt, "IMU noise variance factors (solved with accel " + std::to_string(scale.accel) +
+                        ", gyro " + std::to_string(scale.gyro) + "): " + DescribeVceUpdate(est));
+    } else if (vce) {
+      est = VceUpdate{};
+    }
   }
+  res.imu_noise_estimated = vce && est.ok;
+  res.imu_noise_scale_accel = scale.accel;
+  res.imu_noise_scale_gyro = scale.gyro;
+  res.imu_noise_scale_rel_sigma_accel = est.rel_sigma.accel;
+  res.imu_noise_scale_rel_sigma_gyro = est.rel_sigma.gyro;
   res.timings.push_back({"outliers_and_resolve", Seconds(t0)});
   res.final_cost = last.cost;
   res.td_sigma_s = last.td_sigma;

@@ -53,6 +53,17 @@ struct SolveOptions {
   double td_prior_sigma_s = 0.02;        // td ~ 0 +- 20 ms
   int min_observations_per_frame = 6;    // fewer inliers and no IMU: frame not solved
   bool compute_covariance = true;
+  // IMU noise from the residuals (solver/imu_weights.h; docs/solver.md "IMU
+  // noise off by 3x"): variance factors of the accelerometer and gyro noise
+  // (white noise and bias random walk) estimated after each outlier round,
+  // the noise scaled by them for the next solve; then up to
+  // imu_noise_iterations more solves until both change by less than
+  // imu_noise_tolerance (relative). Factors clamped to [min, max].
+  // false: --no-imu-noise-estimation (the assumed imu_noise throughout).
+  bool estimate_imu_noise = true;
+  int imu_noise_iterations = 3;
+  double imu_noise_tolerance = 0.1;
+  double imu_noise_scale_min = 1.0 / 30.0, imu_noise_scale_max = 30.0;
   // Long shots (docs/solver.md "Long shots: keyframes"; solver/keyframes.h):
   // solved on every keyframe_stride-th frame, then densified to every frame.
   // 0: automatic: a shot of more than keyframe_auto_frames frames gets the
@@ -107,6 +118,11 @@ struct SolveResult {
   // directions of the gauge), rad: sqrt(trace) of their 2x2 covariance.
   double tilt_sigma_rad = 0;
   bool covariance_ok = false;
+  // IMU noise variance factors of the final solve (true / assumed variance;
+  // 1 when not estimated) and their relative 1-sigma (~ sqrt(2 / redundancy)).
+  bool imu_noise_estimated = false;
+  double imu_noise_scale_accel = 1.0, imu_noise_scale_gyro = 1.0;
+  double imu_noise_scale_rel_sigma_accel = 0.0, imu_noise_scale_rel_sigma_gyro = 0.0;
   int ceres_iterations = 0;
   double final_cost = 0;
   std::vector<StageTiming> timings;

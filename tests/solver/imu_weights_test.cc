@@ -1,0 +1,254 @@
+// IMU noise variance factors from the residuals (solver/imu_weights.h):
+//  - the estimator's formula on a linear model with two known variance
+//    components (Monte Carlo: E[num_k] = lambda_k den_k at the true weights);
+//  - ScaledImuNoise / AccelOnlyNoise / GyroOnlyNoise: the preintegrated
+//    covariance is V_a + V_g at any factors (the linearity the model needs);
+//  - the solve on handheld shots (48 frames, seed 1) generated with the noise
+//    densities scaled by K: the factors recover K^2 (+ the shot's model-error
+//    floor, measured at K = 0.05) and, at K = 3, td / biases / tilt are within
+//    3 reported sigmas.
+#include "solver/imu_weights.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "datasets_synth/synth.h"
+#include "eval/eval.h"
+#include "imu/preintegration.h"
+#include "solver/outputs.h"
+#include "solver/solve.h"
+
+namespace pt {
+namespace {
+
+// Linear model y = A x + n, Cov(n) = la V_a + lg V_g (V_a on the first half
+// of the rows plus a correlated part, V_g on the rest), solved by weighted
+// least squares with the true weights. Over R draws, sum num_k / sum den_k
+// must be lambda_k: the trace term is what makes it unbiased (without it
+// the ratio is (n - m) / n = 0.6 here, far outside the tolerance).
+TEST(VarianceComponents, UnbiasedOnALinearModel) {
+  const int n = 20, m = 8, draws = 4000;
+  const double la = 2.5, lg = 0.4;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> g(0.0, 1.0);
+  Eigen::MatrixXd A(n, m);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) A(i, j) = g(rng);
+  Eigen::MatrixXd Ba = Eigen::MatrixXd::Zero(n, n), Bg = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < n; ++i) {
+    Ba(i, i) = i < n / 2 ? 1.0 : 0.3;
+    if (i + 1 < n) Ba(i + 1, i) = 0.5;
+    Bg(i, i) = i < n / 2 ? 0.2 : 1.0;
+  }
+  const Eigen::MatrixXd Va = la * Ba * Ba.transpose(), Vg = lg * Bg * Bg.transpose();
+  const Eigen::MatrixXd Sigma = Va + Vg;
+  const Eigen::MatrixXd Cs = Sigma.llt().matrixL();
+  const Eigen::MatrixXd L = Cs.inverse();  // whitening: L^T L = Sigma^-1
+  const Eigen::MatrixXd Jw = L * A;
+  const Eigen::MatrixXd Sx = (Jw.transpose() * Jw).inverse();
+  const Eigen::MatrixXd Ma = L * Va * L.transpose(), Mg = L * Vg * L.transpose();
+  double num_a = 0, den_a = 0, num_g = 0, den_g = 0;
+  for (int d = 0; d < draws; ++d) {
+    Eigen::VectorXd za(n), zg(n);
+    for (int i = 0; i < n; ++i) za[i] = g(rng), zg[i] = g(rng);
+    const Eigen::VectorXd y = std::sqrt(la) * Ba * za + std::sqrt(lg) * Bg * zg;  // x = 0
+    const Eigen::VectorXd yw = L * y;
+    const Eigen::VectorXd x = Sx * Jw.transpose() * yw;
+    const Eigen::VectorXd e = yw - Jw * x;  // whitened residual at the solution
+    double nu, de;
+    VarianceComponentTerms<double>(e, Jw, Sx, Ma, &nu, &de);
+    num_a += nu, den_a += de;
+    VarianceComponentTerms<double>(e, Jw, Sx, Mg, &nu, &de);
+    num_g += nu, den_g += de;
+  }
+  // The factors relative to the weights used: 1 when the weights are true.
+  // Spread: num ~ chi2 with den_k per draw: relative sd sqrt(2 / (draws den_k))
+  // (~0.2 % here for den ~ 6); 5 sd.
+  const double ra = num_a / den_a, rg = num_g / den_g;
+  std::cerr << "linear model: factor ratios " << ra << " " << rg << " (redundancy per draw "
+            << den_a / draws << " / " << den_g / draws << ")\n";
+  EXPECT_NEAR(den_a / draws + den_g / draws, n - m, 1e-6 * n);  // tr(M_a + M_g) = n
+  EXPECT_NEAR(ra, 1.0, 5.0 * std::sqrt(2.0 / den_a) * 2.0);
+  EXPECT_NEAR(rg, 1.0, 5.0 * std::sqrt(2.0 / den_g) * 2.0);
+  // One Förstner step from wrong factors (x2, /2) moves each toward the truth.
+  VceSums sums{num_a, den_a, num_g, den_g, draws, n * draws};
+  const VceUpdate u = UpdateVarianceFactors({2.0, 0.5}, sums, 1.0 / 30, 30);
+  ASSERT_TRUE(u.ok);
+  EXPECT_NEAR(u.scale.accel, 2.0 * ra, 1e-12);
+  EXPECT_NEAR(u.scale.gyro, 0.5 * rg, 1e-12);
+  // Clamping.
+  const VceUpdate c = UpdateVarianceFactors({100.0, 1.0 / 100.0}, sums, 1.0 / 30, 30);
+  EXPECT_TRUE(c.clamped);
+  EXPECT_DOUBLE_EQ(c.scale.accel, 30.0);
+  EXPECT_DOUBLE_EQ(c.scale.gyro, 1.0 / 30.0);
+  // Too little redundancy: the factors are kept.
+  const VceUpdate k = UpdateVarianceFactors({2.0, 0.5}, VceSums{1, 0.5, 1, 0.5, 1, 9}, 0.1, 10);
+  EXPECT_FALSE(k.ok);
+  EXPECT_EQ(k.scale.accel, 2.0);
+}
+
+// The preintegrated covariance is linear in the noise variances: at factors
+// (la, lg), cov = la cov(accel only) + lg cov(gyro only), bias random walk too.
+TEST(VarianceComponents, PreintegratedCovarianceSplitsBySensor) {
+  const ImuNoiseParams base;
+  const ImuNoiseScale f{4.0, 0.25};
+  auto integrate = [](const ImuNoiseParams& noise) {
+    ImuPreintegrator p(ImuBias{}, noise);
+    for (int i = 0; i < 24; ++i) {
+      const double t = i / 240.0;
+      p.IntegrateConstant(Eigen::Vector3d(0.3 * std::sin(9 * t), 0.1, 9.81 + 0.5 * std::cos(5 * t)),
+                  Eigen::Vector3d(0.8 * std::cos(7 * t), -0.4, 1.5 * std::sin(11 * t)),
+                  1.0 / 240.0);
+    }
+    return p.Get();
+  };
+  const PreintegratedImu all = integrate(ScaledImuNoise(base, f));
+  const PreintegratedImu a = integrate(AccelOnlyNoise(base));
+  const PreintegratedImu g = integrate(GyroOnlyNoise(base));
+  const Eigen::Matrix<double, 9, 9> split = f.accel * a.cov + f.gyro * g.cov;
+  EXPECT_LE((all.cov - split).norm(), 1e-9 * all.cov.norm());
+  EXPECT_GT((a.cov - g.cov).norm(), 0.1 * all.cov.norm());  // the parts differ
+  EXPECT_LE((all.bias_rw_cov - (f.accel * a.bias_rw_cov + f.gyro * g.bias_rw_cov)).norm(),
+            1e-12 * all.bias_rw_cov.norm());
+  // The rotation rows carry no accelerometer noise.
+  EXPECT_LE((a.cov.topLeftCorner<3, 3>().norm()), 1e-15);
+}
+
+struct ShotRun {
+  SolveResult result;
+  eval::EvalResult ev;
+  nlohmann::json params;
+  int frames = 0;
+};
+
+// handheld, 48 frames, seed 1, the IMU densities and random walks times k.
+ShotRun SolveWithNoiseScale(double k, bool estimate = true) {
+  const std::string dir = std::string(PT_BINARY_DIR) + "/test_scratch/solver_imu_weights_x" +
+                          std::to_string(k) + (estimate ? "" : "_fixed");
+  synth::SynthOptions so;
+  so.scenario = "handheld";
+  so.seed = 1;
+  so.frames = 48;
+  so.imu.accel_noise_density *= k;
+  so.imu.gyro_noise_density *= k;
+  so.imu.accel_bias_rw *= k;
+  so.imu.gyro_bias_rw *= k;
+  std::filesystem::remove_all(dir);
+  const Status gs = synth::GenerateSynthShot(so, dir + "/shot");
+  if (!gs.ok()) throw std::runtime_error(gs.error());
+  SolveOptions opt;
+  opt.num_threads = 2;
+  opt.estimate_imu_noise = estimate;
+  SolverInput input;
+  auto r = SolveShot(dir + "/shot", opt, &input);
+  if (!r.ok()) throw std::runtime_error(r.error());
+  const Status ws = WriteSolveOutputs(dir + "/out", input, r.value(), opt);
+  if (!ws.ok()) throw std::runtime_error(ws.error());
+  auto ev = eval::EvaluateSolve(dir + "/shot", dir + "/out", eval::EvalOptions{});
+  if (!ev.ok()) throw std::runtime_error(ev.error());
+  ShotRun run{r.value(), ev.value(), {}, int(input.frames.size())};
+  std::ifstream pf(dir + "/shot/truth/params.json");
+  run.params = nlohmann::json::parse(pf);
+  return run;
+}
+
+// The consistency checks of issue 5: td, first-frame biases, tilt within 3
+// reported sigmas. Returns the worst |error| / sigma.
+double CheckConsistency(const ShotRun& run, const std::string& what, bool assert_them) {
+  SCOPED_TRACE(what);
+  const SolveResult& r = run.result;
+  EXPECT_TRUE(r.covariance_ok);
+  double worst = 0;
+  auto check = [&](const std::string& name, double err, double sigma) {
+    const double z = std::abs(err) / sigma;
+    worst = std::max(worst, z);
+    std::cerr << "  " << what << " " << name << ": error " << err << ", sigma " << sigma << " ("
+              << z << " sigma)\n";
+    EXPECT_GT(sigma, 0.0) << name;
+    if (assert_them) {
+      EXPECT_LE(z, 3.0) << name;
+    }
+  };
+  check("td_s", run.ev.td_error_s.value_or(1e9), r.td_sigma_s);
+  const auto ba = run.params["imu"]["accel"]["bias_initial"];
+  const auto bg = run.params["imu"]["gyro"]["bias_initial"];
+  for (int i = 0; i < 3; ++i) {
+    check("b_a[" + std::to_string(i) + "]", r.state.bias[0][i] - ba[i].get<double>(),
+          r.bias_sigma[i]);
+    check("b_g[" + std::to_string(i) + "]", r.state.bias[0][3 + i] - bg[i].get<double>(),
+          r.bias_sigma[3 + i]);
+  }
+  check("tilt_deg", run.ev.gravity_rmse_deg, r.tilt_sigma_rad * 180.0 / M_PI);
+  return worst;
+}
+
+TEST(ImuNoiseEstimation, RecoversTheScaleOnHandheld) {
+  // The floor: at K = 0.05 (true factor 0.0025) the estimate measures what
+  // is in the inertial residuals besides the white noise (model error of the
+  // simulated IMU stream against the solver's preintegration: ~0.12 of the
+  // assumed gyro variance, ~0.2 of the accelerometer one on this shot). The
+  // residuals' variance is then K^2 + floor: independent errors add.
+  const ShotRun f = SolveWithNoiseScale(0.05);
+  ASSERT_TRUE(f.result.imu_noise_estimated);
+  const double floor_a = f.result.imu_noise_scale_accel, floor_g = f.result.imu_noise_scale_gyro;
+  std::cerr << "K=0.05: floor accel " << floor_a << " (rel sigma "
+            << f.result.imu_noise_scale_rel_sigma_accel << "), gyro " << floor_g << " (rel sigma "
+            << f.result.imu_noise_scale_rel_sigma_gyro << ")\n";
+  EXPECT_LT(floor_g, 0.5);  // far below the assumed noise: a floor, not a failure
+  EXPECT_LT(floor_a, 1.0);
+  std::map<double, ImuNoiseScale> got;
+  for (const double k : {1.0 / 3.0, 1.0, 3.0}) {
+    SCOPED_TRACE("K=" + std::to_string(k));
+    const ShotRun run = SolveWithNoiseScale(k);
+    const SolveResult& r = run.result;
+    ASSERT_TRUE(r.imu_noise_estimated);
+    got[k] = {r.imu_noise_scale_accel, r.imu_noise_scale_gyro};
+    // Expected factor K^2 + floor. Spread: each factor is chi2 / redundancy,
+    // relative sd sqrt(2 / redundancy) (reported: gyro ~0.14 from ~100 of the
+    // 46 windows' 138 rotation rows; accelerometer ~0.3-0.6 from 6-18 of the
+    // 276 velocity / position rows, the velocities absorb the rest), plus
+    // the floor's own; 3 sd. Also the iteration stops within 10 %.
+    auto tol = [&](double expected, double rel, double fl, double fl_rel) {
+      return 3.0 * std::hypot(rel * expected, fl_rel * fl) + 0.1 * expected;
+    };
+    const double ea = k * k + floor_a, eg = k * k + floor_g;
+    std::cerr << "K=" << k << ": accel factor " << r.imu_noise_scale_accel << " (expected " << ea
+              << ", rel sigma " << r.imu_noise_scale_rel_sigma_accel << "), gyro "
+              << r.imu_noise_scale_gyro << " (expected " << eg << ", rel sigma "
+              << r.imu_noise_scale_rel_sigma_gyro << ")\n";
+    EXPECT_NEAR(r.imu_noise_scale_gyro, eg,
+                tol(eg, r.imu_noise_scale_rel_sigma_gyro, floor_g,
+                    f.result.imu_noise_scale_rel_sigma_gyro));
+    EXPECT_NEAR(r.imu_noise_scale_accel, ea,
+                tol(ea, r.imu_noise_scale_rel_sigma_accel, floor_a,
+                    f.result.imu_noise_scale_rel_sigma_accel));
+    // Accuracy stays within the issue's targets.
+    EXPECT_EQ(run.ev.matched_frames, run.frames);
+    EXPECT_LE(run.ev.position_rmse_m, 2e-3);
+    if (k == 3.0) CheckConsistency(run, "K=3 estimated", true);
+  }
+  // The gyro factors rank K (each step of 9x is many sds).
+  EXPECT_LT(got[1.0 / 3.0].gyro, got[1.0].gyro);
+  EXPECT_LT(got[1.0].gyro, got[3.0].gyro);
+  EXPECT_LT(got[1.0 / 3.0].accel, got[3.0].accel);
+}
+
+// Without the estimate, K = 3 is inconsistent (the check above is not
+// vacuous): some error beyond 2.5 sigma on this shot.
+TEST(ImuNoiseEstimation, WithoutItK3IsOverconfident) {
+  const ShotRun run = SolveWithNoiseScale(3.0, false);
+  EXPECT_FALSE(run.result.imu_noise_estimated);
+  EXPECT_EQ(run.result.imu_noise_scale_accel, 1.0);
+  const double worst = CheckConsistency(run, "K=3 assumed", false);
+  EXPECT_GT(worst, 2.5);
+}
+
+}  // namespace
+}  // namespace pt
