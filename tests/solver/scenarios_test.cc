@@ -273,6 +273,28 @@ TEST_P(ImuNoiseMismatch, HandheldStaysWithinTargets) {
   ASSERT_TRUE(ev->td_error_s.has_value());
   EXPECT_LE(std::abs(*ev->td_error_s), 0.5e-3);
   EXPECT_LE(rig.rotation_rmse_deg, 0.02);
+  // Consistency (issue 5 section 4): with the IMU noise variance factors
+  // estimated (solver/imu_weights.h) td, the first-frame biases and the tilt
+  // are within 3 reported sigmas either way (at K = 3 with the assumed noise
+  // td was 3.0 sigma and b_a 4.9 sigma off).
+  std::cerr << "  IMU noise factors: accel " << r->imu_noise_scale_accel << ", gyro "
+            << r->imu_noise_scale_gyro << " (true " << k * k << ")\n";
+  EXPECT_TRUE(r->imu_noise_estimated);
+  ASSERT_TRUE(r->covariance_ok);
+  EXPECT_LE(std::abs(*ev->td_error_s), 3.0 * r->td_sigma_s);
+  EXPECT_LE(ev->gravity_rmse_deg, 3.0 * r->tilt_sigma_rad * kRadToDeg);
+  std::ifstream pf(dir + "/shot/truth/params.json");
+  const nlohmann::json params = nlohmann::json::parse(pf);
+  const auto ba = params["imu"]["accel"]["bias_initial"];
+  const auto bg = params["imu"]["gyro"]["bias_initial"];
+  const auto& b = r->state.bias[0];
+  for (int i = 0; i < 3; ++i) {
+    std::cerr << "  b_a[" << i << "] err " << b[i] - ba[i].get<double>() << " (sigma "
+              << r->bias_sigma[i] << "), b_g[" << i << "] err " << b[3 + i] - bg[i].get<double>()
+              << " (sigma " << r->bias_sigma[3 + i] << ")\n";
+    EXPECT_LE(std::abs(b[i] - ba[i].get<double>()), 3.0 * r->bias_sigma[i]) << i;
+    EXPECT_LE(std::abs(b[3 + i] - bg[i].get<double>()), 3.0 * r->bias_sigma[3 + i]) << i;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(ThreeTimesEitherWay, ImuNoiseMismatch, ::testing::Values(3.0, 1.0 / 3.0));
