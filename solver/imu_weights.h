@@ -72,7 +72,7 @@ ImuNoiseParams GyroOnlyNoise(const ImuNoiseParams& noise);
 // up to the integration variance, passed as well).
 struct VceBlock {
   ceres::ResidualBlockId id = nullptr;
-  Eigen::MatrixXd sigma;   // n x n
+  Eigen::MatrixXd sigma;            // n x n
   Eigen::MatrixXd v_accel, v_gyro;  // n x n
 };
 
@@ -110,11 +110,11 @@ VceSums AccumulateVarianceComponents(ceres::Problem* problem, const std::vector<
                                      const std::vector<VceBlock>& blocks);
 
 struct VceUpdate {
-  ImuNoiseScale scale;          // new factors (clamped)
-  ImuNoiseScale rel_sigma;      // ~ sqrt(2 / redundancy) of each
+  ImuNoiseScale scale;      // new factors (clamped)
+  ImuNoiseScale rel_sigma;  // ~ sqrt(2 / redundancy) of each
   double redundancy_accel = 0, redundancy_gyro = 0;
   bool clamped = false;
-  bool ok = false;              // false: a redundancy <= 1 (current factors kept)
+  bool ok = false;  // false: a redundancy <= 1 (current factors kept)
 };
 
 // lambda_k <- lambda_k num_k / den_k, clamped to [lo, hi].

@@ -112,12 +112,15 @@ Status WriteReportJson(const std::string& path, const SolverInput& in, const Sol
         {"estimated", res.imu_noise_estimated},
         {"accel", Num(res.imu_noise_scale_accel)},
         {"gyro", Num(res.imu_noise_scale_gyro)},
+        {"accel_last_estimate", Num(res.imu_noise_estimate_accel)},
+        {"gyro_last_estimate", Num(res.imu_noise_estimate_gyro)},
         {"accel_relative_sigma", Num(res.imu_noise_scale_rel_sigma_accel)},
         {"gyro_relative_sigma", Num(res.imu_noise_scale_rel_sigma_gyro)},
         {"note",
          "variance factors (true / assumed noise variance, white noise and bias random walk) "
-         "the final solve used; estimated from the inertial residuals (variance component "
-         "estimation) unless --no-imu-noise-estimation"}};
+         "the final solve used (last_estimate: from its residuals; within 10 % when settled); "
+         "estimated from the inertial residuals (variance component estimation) unless "
+         "--no-imu-noise-estimation"}};
     j["scale"] = {{"relative_sigma", Num(res.scale_sigma_rel)},
                   {"note",
                    "1-sigma of the first-to-last body distance over that distance "

@@ -209,6 +209,21 @@ MarginalCovarianceResult MarginalCovariance(ceres::Problem* problem,
       const Eigen::VectorXd d = llt.vectorD();
       const double dmax = diagS.cwiseAbs().maxCoeff();
       if (d.minCoeff() > 1e-12 * std::max(1e-300, dmax)) {
+        if (nw == nc && nc > 1000 && r.woffset == r.offset) {
+          // Every column (the IMU noise estimate): a dense Cholesky of S and
+          // its inverse; the fill of L makes nc sparse solves ~5x slower
+          // (dolly 300 frames, 4500 unknowns: ~50 s against ~11 s).
+          E.resize(0, 0);
+          const Eigen::SparseMatrix<double> full = Ssp.selfadjointView<Eigen::Lower>();
+          const Eigen::LLT<Eigen::MatrixXd> dense{Eigen::MatrixXd(full)};
+          if (dense.info() == Eigen::Success) {
+            r.cov = dense.solve(Eigen::MatrixXd::Identity(nc, nc));
+            r.ok = r.cov.allFinite();
+            if (!r.ok) r.message = "non-finite covariance";
+            return r;
+          }
+          E = Eigen::MatrixXd::Identity(nc, nc);
+        }
         r.cov = llt.solve(E);
         r.ok = r.cov.allFinite();
         if (!r.ok) r.message = "non-finite covariance";
@@ -356,8 +371,10 @@ BaOutcome BundleAdjust(const SolverInput& in, const SolveOptions& opt, double si
   std::vector<VceBlock> vce_blocks;
   if (opt.use_imu && vce) {
     *vce = VceSums{};
-    win_a = SolveWindows(*s, PreintegrateFrameWindows(in, AccelOnlyNoise(opt.imu_noise), td_lin, s->bias));
-    win_g = SolveWindows(*s, PreintegrateFrameWindows(in, GyroOnlyNoise(opt.imu_noise), td_lin, s->bias));
+    win_a = SolveWindows(
+        *s, PreintegrateFrameWindows(in, AccelOnlyNoise(opt.imu_noise), td_lin, s->bias));
+    win_g = SolveWindows(
+        *s, PreintegrateFrameWindows(in, GyroOnlyNoise(opt.imu_noise), td_lin, s->bias));
   }
 
   int first = -1, last = -1;
@@ -756,6 +773,8 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
   res.imu_noise_scale_gyro = kr->imu_noise_scale_gyro;
   res.imu_noise_scale_rel_sigma_accel = kr->imu_noise_scale_rel_sigma_accel;
   res.imu_noise_scale_rel_sigma_gyro = kr->imu_noise_scale_rel_sigma_gyro;
+  res.imu_noise_estimate_accel = kr->imu_noise_estimate_accel;
+  res.imu_noise_estimate_gyro = kr->imu_noise_estimate_gyro;
   double sigma = kr->noise_px;
   // The densify at the keyframe solve's IMU noise (estimated or assumed).
   SolveOptions dopt = opt;
@@ -989,23 +1008,27 @@ Result<SolveResult> SolveLoaded(const SolverInput& in, const SolveOptions& opt) 
         }
       }
       RejectOutliers(in, s, opt, &use, &sigma);
-    } else if (!est.ok || (std::abs(est.scale.accel / scale.accel - 1.0) < opt.imu_noise_tolerance &&
-                           std::abs(est.scale.gyro / scale.gyro - 1.0) < opt.imu_noise_tolerance)) {
+    } else if (!est.ok ||
+               (std::abs(est.scale.accel / scale.accel - 1.0) < opt.imu_noise_tolerance &&
+                std::abs(est.scale.gyro / scale.gyro - 1.0) < opt.imu_noise_tolerance)) {
       break;  // settled: the last solve's noise is the estimate
     }
     if (est.ok) scale = est.scale;
     ropt.imu_noise = ScaledImuNoise(opt.imu_noise, scale);
+    // Estimated from the last outlier round on (the final inliers; each
+    // estimate needs the whole marginal covariance).
     VceSums sums;
+    const bool estimate = vce && round + 1 >= rounds;
     last = BundleAdjust(in, ropt, sigma, use, round + 1 >= rounds && opt.compute_covariance, &s,
-                        &res.warnings, false, nullptr, vce ? &sums : nullptr);
+                        &res.warnings, false, nullptr, estimate ? &sums : nullptr);
     res.ceres_iterations += last.iterations;
     Progress(opt, "re-solve " + std::to_string(round + 1) + ": " + last.message);
     if (!last.usable) return Result<SolveResult>::Fail("solve: Ceres failed: " + last.message);
-    if (vce && sums.blocks > 0) {
+    if (estimate && sums.blocks > 0) {
       est = UpdateVarianceFactors(scale, sums, opt.imu_noise_scale_min, opt.imu_noise_scale_max);
       Progress(opt, "IMU noise variance factors (solved with accel " + std::to_string(scale.accel) +
                         ", gyro " + std::to_string(scale.gyro) + "): " + DescribeVceUpdate(est));
-    } else if (vce) {
+    } else if (estimate) {
       est = VceUpdate{};
     }
   }
@@ -1014,6 +1037,10 @@ Result<SolveResult> SolveLoaded(const SolverInput& in, const SolveOptions& opt) 
   res.imu_noise_scale_gyro = scale.gyro;
   res.imu_noise_scale_rel_sigma_accel = est.rel_sigma.accel;
   res.imu_noise_scale_rel_sigma_gyro = est.rel_sigma.gyro;
+  if (est.ok) {
+    res.imu_noise_estimate_accel = est.scale.accel;
+    res.imu_noise_estimate_gyro = est.scale.gyro;
+  }
   res.timings.push_back({"outliers_and_resolve", Seconds(t0)});
   res.final_cost = last.cost;
   res.td_sigma_s = last.td_sigma;

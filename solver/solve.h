@@ -122,6 +122,9 @@ struct SolveResult {
   // 1 when not estimated) and their relative 1-sigma (~ sqrt(2 / redundancy)).
   bool imu_noise_estimated = false;
   double imu_noise_scale_accel = 1.0, imu_noise_scale_gyro = 1.0;
+  // The last estimate (from the final solve's residuals; within the
+  // tolerance of the factors used when the iteration settled).
+  double imu_noise_estimate_accel = 1.0, imu_noise_estimate_gyro = 1.0;
   double imu_noise_scale_rel_sigma_accel = 0.0, imu_noise_scale_rel_sigma_gyro = 0.0;
   int ceres_iterations = 0;
   double final_cost = 0;

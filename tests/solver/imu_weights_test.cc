@@ -104,8 +104,8 @@ TEST(VarianceComponents, PreintegratedCovarianceSplitsBySensor) {
     for (int i = 0; i < 24; ++i) {
       const double t = i / 240.0;
       p.IntegrateConstant(Eigen::Vector3d(0.3 * std::sin(9 * t), 0.1, 9.81 + 0.5 * std::cos(5 * t)),
-                  Eigen::Vector3d(0.8 * std::cos(7 * t), -0.4, 1.5 * std::sin(11 * t)),
-                  1.0 / 240.0);
+                          Eigen::Vector3d(0.8 * std::cos(7 * t), -0.4, 1.5 * std::sin(11 * t)),
+                          1.0 / 240.0);
     }
     return p.Get();
   };
@@ -197,7 +197,8 @@ TEST(ImuNoiseEstimation, RecoversTheScaleOnHandheld) {
   // residuals' variance is then K^2 + floor: independent errors add.
   const ShotRun f = SolveWithNoiseScale(0.05);
   ASSERT_TRUE(f.result.imu_noise_estimated);
-  const double floor_a = f.result.imu_noise_scale_accel, floor_g = f.result.imu_noise_scale_gyro;
+  const double floor_a = f.result.imu_noise_estimate_accel,
+               floor_g = f.result.imu_noise_estimate_gyro;
   std::cerr << "K=0.05: floor accel " << floor_a << " (rel sigma "
             << f.result.imu_noise_scale_rel_sigma_accel << "), gyro " << floor_g << " (rel sigma "
             << f.result.imu_noise_scale_rel_sigma_gyro << ")\n";
@@ -209,24 +210,31 @@ TEST(ImuNoiseEstimation, RecoversTheScaleOnHandheld) {
     const ShotRun run = SolveWithNoiseScale(k);
     const SolveResult& r = run.result;
     ASSERT_TRUE(r.imu_noise_estimated);
-    got[k] = {r.imu_noise_scale_accel, r.imu_noise_scale_gyro};
+    got[k] = {r.imu_noise_estimate_accel, r.imu_noise_estimate_gyro};
     // Expected factor K^2 + floor. Spread: each factor is chi2 / redundancy,
     // relative sd sqrt(2 / redundancy) (reported: gyro ~0.14 from ~100 of the
     // 46 windows' 138 rotation rows; accelerometer ~0.3-0.6 from 6-18 of the
     // 276 velocity / position rows, the velocities absorb the rest), plus
-    // the floor's own; 3 sd. Also the iteration stops within 10 %.
+    // the floor's own; 3 sd. (The estimate is from the final solve, whose
+    // weights are within the 10 % tolerance of it: no extra term.)
     auto tol = [&](double expected, double rel, double fl, double fl_rel) {
-      return 3.0 * std::hypot(rel * expected, fl_rel * fl) + 0.1 * expected;
+      return 3.0 * std::hypot(rel * expected, fl_rel * fl);
     };
+    // The factors used agree with the estimate to the iteration's tolerance.
+    EXPECT_NEAR(r.imu_noise_scale_gyro, r.imu_noise_estimate_gyro,
+                0.1 * r.imu_noise_scale_gyro + 1e-12);
+    EXPECT_NEAR(r.imu_noise_scale_accel, r.imu_noise_estimate_accel,
+                0.1 * r.imu_noise_scale_accel + 1e-12);
     const double ea = k * k + floor_a, eg = k * k + floor_g;
-    std::cerr << "K=" << k << ": accel factor " << r.imu_noise_scale_accel << " (expected " << ea
+    std::cerr << "K=" << k << ": accel factor " << r.imu_noise_estimate_accel << " (expected " << ea
               << ", rel sigma " << r.imu_noise_scale_rel_sigma_accel << "), gyro "
-              << r.imu_noise_scale_gyro << " (expected " << eg << ", rel sigma "
+              << r.imu_noise_estimate_gyro << " (expected " << eg << ", rel sigma "
               << r.imu_noise_scale_rel_sigma_gyro << ")\n";
-    EXPECT_NEAR(r.imu_noise_scale_gyro, eg,
+    // The estimate from the final solve's residuals.
+    EXPECT_NEAR(r.imu_noise_estimate_gyro, eg,
                 tol(eg, r.imu_noise_scale_rel_sigma_gyro, floor_g,
                     f.result.imu_noise_scale_rel_sigma_gyro));
-    EXPECT_NEAR(r.imu_noise_scale_accel, ea,
+    EXPECT_NEAR(r.imu_noise_estimate_accel, ea,
                 tol(ea, r.imu_noise_scale_rel_sigma_accel, floor_a,
                     f.result.imu_noise_scale_rel_sigma_accel));
     // Accuracy stays within the targets.
