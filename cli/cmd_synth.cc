@@ -119,10 +119,7 @@ void Setup(CLI::App& app) {
     options.dropped_bursts_carry_over = args->carry_over;
     options.tracks.noise_px = args->noise_px;
     options.tracks.outlier_fraction = args->outliers;
-    options.imu.accel_noise_density *= args->imu_noise_scale;
-    options.imu.gyro_noise_density *= args->imu_noise_scale;
-    options.imu.accel_bias_rw *= args->imu_noise_scale;
-    options.imu.gyro_bias_rw *= args->imu_noise_scale;
+    options.imu.ScaleNoise(args->imu_noise_scale);
     std::string why;
     if (!options.Check(&why)) pt::cli::Fail("synth", why, 2);
 

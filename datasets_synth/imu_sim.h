@@ -96,6 +96,14 @@ struct ImuSimOptions {
   double mag_field_T = 4.8e-5;
   double mag_inclination_deg = 66.0;
   bool Check() const;
+  // Multiplies the white-noise densities and the bias random walks by k
+  // (`pupiltrack synth --imu-noise-scale K`; turn-on biases unchanged).
+  void ScaleNoise(double k) {
+    accel_noise_density *= k;
+    gyro_noise_density *= k;
+    accel_bias_rw *= k;
+    gyro_bias_rw *= k;
+  }
   // Per-sample white-noise sigma = density sqrt(rate).
   double AccelSigma() const;
   double GyroSigma() const;

@@ -136,10 +136,7 @@ ShotRun SolveWithNoiseScale(double k, bool estimate = true) {
   so.scenario = "handheld";
   so.seed = 1;
   so.frames = 48;
-  so.imu.accel_noise_density *= k;
-  so.imu.gyro_noise_density *= k;
-  so.imu.accel_bias_rw *= k;
-  so.imu.gyro_bias_rw *= k;
+  so.imu.ScaleNoise(k);
   std::filesystem::remove_all(dir);
   const Status gs = synth::GenerateSynthShot(so, dir + "/shot");
   if (!gs.ok()) throw std::runtime_error(gs.error());

@@ -292,10 +292,7 @@ TEST_P(ImuNoiseMismatch, HandheldStaysWithinTargets) {
   synth::SynthOptions so;
   so.scenario = "handheld";
   so.seed = 1;
-  so.imu.accel_noise_density *= k;
-  so.imu.gyro_noise_density *= k;
-  so.imu.accel_bias_rw *= k;
-  so.imu.gyro_bias_rw *= k;
+  so.imu.ScaleNoise(k);
   std::filesystem::remove_all(dir);
   const Status gs = synth::GenerateSynthShot(so, dir + "/shot");
   ASSERT_TRUE(gs.ok()) << gs.error();
