@@ -18,20 +18,20 @@ ImuNoiseParams ScaledImuNoise(const ImuNoiseParams& noise, const ImuNoiseScale& 
   return n;
 }
 
-ImuNoiseParams AccelOnlyNoise(const ImuNoiseParams& noise) {
-  ImuNoiseParams n = noise;
-  n.gyro_noise_density.setZero();
-  n.gyro_bias_random_walk.setZero();
+// One sensor's noise: the other's variance factor zero (ScaledImuNoise), and
+// no integration variance (it belongs to neither sensor).
+static ImuNoiseParams OneSensorNoise(const ImuNoiseParams& noise, const ImuNoiseScale& scale) {
+  ImuNoiseParams n = ScaledImuNoise(noise, scale);
   n.integration_variance = 0.0;
   return n;
 }
 
+ImuNoiseParams AccelOnlyNoise(const ImuNoiseParams& noise) {
+  return OneSensorNoise(noise, {1.0, 0.0});
+}
+
 ImuNoiseParams GyroOnlyNoise(const ImuNoiseParams& noise) {
-  ImuNoiseParams n = noise;
-  n.accel_noise_density.setZero();
-  n.accel_bias_random_walk.setZero();
-  n.integration_variance = 0.0;
-  return n;
+  return OneSensorNoise(noise, {0.0, 1.0});
 }
 
 VceSums AccumulateVarianceComponents(ceres::Problem* problem, const std::vector<double*>& others,
