@@ -20,6 +20,7 @@ struct SolveArgs {
   bool no_imu_noise_estimation = false;
   bool single_pass = false;
   int threads = 2;
+  int ceres_threads = 1;
   int keyframe_stride = 0;
   double noise_px = 0;
 };
@@ -66,7 +67,15 @@ void Setup(CLI::App& app) {
                 "central camera: ignore the entrance-pupil shift S1 r^2 + S2 r^4");
   cmd->add_flag("--fixed-focus", args->fixed_focus,
                 "use the first frame's lens (focus, entrance pupil) for every frame");
-  cmd->add_option("--threads", args->threads, "Ceres threads (default 2)")
+  cmd->add_option("--threads", args->threads,
+                  "threads for tracking and for the solve's parts whose results do not depend "
+                  "on the thread count (default 2; outputs are the same at any value)")
+      ->check(CLI::Range(1, 64));
+  cmd->add_option("--ceres-threads", args->ceres_threads,
+                  "Ceres' own threads (default 1). More is faster but not deterministic: "
+                  "Ceres 2.1 sums per-thread partial sums and Schur updates in arrival order, "
+                  "so outputs then differ between runs in the last digits, and on weakly "
+                  "determined shots by more (docs/solver.md \"Determinism\")")
       ->check(CLI::Range(1, 64));
   cmd->add_option("--noise-px", args->noise_px,
                   "track noise sigma in px per axis (default: estimated from the residuals)")
@@ -88,6 +97,7 @@ void Setup(CLI::App& app) {
     opt.fixed_focus = args->fixed_focus;
     opt.estimate_imu_noise = !args->no_imu_noise_estimation;
     opt.num_threads = args->threads;
+    opt.ceres_threads = args->ceres_threads;
     opt.noise_px = args->noise_px;
     opt.keyframe_stride = args->keyframe_stride;
     if (!args->quiet) {

@@ -66,6 +66,7 @@ Status WriteReportJson(const std::string& path, const SolverInput& in, const Sol
                   {"pupil_shift", opt.pupil_shift},
                   {"fixed_focus", opt.fixed_focus},
                   {"threads", opt.num_threads},
+                  {"ceres_threads", opt.ceres_threads},
                   {"noise_px_given", Num(opt.noise_px)}};
   int solved = 0;
   for (const auto& f : res.frames) solved += f.solved ? 1 : 0;
@@ -135,6 +136,40 @@ Status WriteReportJson(const std::string& path, const SolverInput& in, const Sol
                    "(covariance of the last pose; the first is fixed by the gauge)"}};
   }
   j["covariance_ok"] = res.covariance_ok;
+  if (opt.use_imu && res.covariance_ok) {
+    // How well each reported scalar is determined (solver/covariance.h).
+    nlohmann::json params = nlohmann::json::array();
+    for (const ParameterDetermination& d : res.determination) {
+      nlohmann::json e = {{"name", d.name}, {"sigma", Num(d.sigma)}, {"status", d.status}};
+      if (d.prior_sigma > 0) {
+        e["prior_sigma"] = Num(d.prior_sigma);
+        e["data_information_ratio"] = Num(d.data_information_ratio);
+      }
+      params.push_back(e);
+    }
+    nlohmann::json weak = nlohmann::json::array();
+    for (const WeakDirection& w : res.weak_directions) {
+      nlohmann::json comp = nlohmann::json::object();
+      for (const auto& [name, c] : w.components) comp[name] = Num(c);
+      weak.push_back({{"sigma_over_prior", Num(w.sigma_over_prior)},
+                      {"data_information_ratio", Num(w.data_information_ratio)},
+                      {"components_in_prior_units", comp}});
+    }
+    j["determination"] = {
+        {"parameters", params},
+        {"weak_directions", weak},
+        {"landmarks_left_out", res.covariance_landmarks_left_out},
+        {"note",
+         "sigma: marginal 1-sigma (priors included; null: not determined, the information has "
+         "no component along it). data_information_ratio = (prior_sigma / sigma)^2 - 1, the "
+         "information the data add in units of the prior's. status: 'determined' (ratio >= 3), "
+         "'weak' (the prior carries a quarter or more: ratio < 3), 'not determined' (ratio < "
+         "0.1 or no information). weak_directions: combinations of td and the first-frame "
+         "biases with ratio < 3 (eigenvectors of their covariance in prior units). "
+         "landmarks_left_out: landmarks whose own structure is undetermined, left out of the "
+         "covariance (conservative). docs/solver.md \"Covariance: stability and weak "
+         "directions\""}};
+  }
   j["ceres"] = {{"iterations", res.ceres_iterations}, {"final_cost", Num(res.final_cost)}};
   nlohmann::json t = nlohmann::json::object();
   for (const auto& s : res.timings) t[s.stage + "_s"] = Num(s.seconds);

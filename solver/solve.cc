@@ -1,8 +1,5 @@
 #include "solver/solve.h"
 
-#include <Eigen/Eigenvalues>
-#include <Eigen/SparseCholesky>
-#include <unordered_map>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -14,6 +11,7 @@
 #include "core/frames.h"
 #include "imu/preintegration_factor.h"
 #include "lie/manifold.h"
+#include "solver/covariance.h"
 #include "solver/imu_weights.h"
 #include "solver/keyframes.h"
 #include "solver/residuals.h"
@@ -55,208 +53,6 @@ double MedianOf(std::vector<double> v) {
   if (v.empty()) return 0;
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
   return v[v.size() / 2];
-}
-
-// Marginal covariance of the `others` blocks (tangent space), landmarks
-// eliminated: with J the Jacobian at the solution (robust loss applied, Ceres'
-// tangent-space Jacobian), H = J^T J = [[A, B], [B^T, C]] (C block-diagonal
-// 3x3 per landmark), the marginal information of the others is the Schur
-// complement S = A - sum_j B_j C_j^-1 B_j^T and their covariance S^-1
-// (pseudo-inverse on eigenvalues > 1e-12 max; the dropped ones are counted).
-struct MarginalCovarianceResult {
-  bool ok = false;
-  Eigen::MatrixXd cov;  // rows: all of S; columns: the wanted blocks
-  std::map<const double*, int> offset;   // tangent offset in S
-  std::map<const double*, int> woffset;  // column offset in cov (wanted blocks)
-  int rank_deficiency = 0;
-  std::string message;
-};
-
-MarginalCovarianceResult MarginalCovariance(ceres::Problem* problem,
-                                            const std::vector<double*>& others,
-                                            const std::vector<double*>& points,
-                                            const std::vector<const double*>& wanted) {
-  MarginalCovarianceResult r;
-  ceres::Problem::EvaluateOptions eo;
-  eo.parameter_blocks = others;
-  eo.parameter_blocks.insert(eo.parameter_blocks.end(), points.begin(), points.end());
-  eo.apply_loss_function = true;
-  eo.num_threads = 2;
-  ceres::CRSMatrix crs;
-  double cost = 0;
-  if (!problem->Evaluate(eo, &cost, nullptr, nullptr, &crs)) {
-    r.message = "Jacobian evaluation failed";
-    return r;
-  }
-  int nc = 0;
-  for (double* b : others) {
-    r.offset[b] = nc;
-    nc += problem->ParameterBlockTangentSize(b);
-  }
-  const int np = int(points.size());
-  // Block structure of the others: column -> block.
-  const int nb = int(others.size());
-  std::vector<int> blk_off(nb), blk_dim(nb), col_blk(nc);
-  for (int b = 0; b < nb; ++b) {
-    blk_off[b] = r.offset[others[b]];
-    blk_dim[b] = problem->ParameterBlockTangentSize(others[b]);
-    for (int i = 0; i < blk_dim[b]; ++i) col_blk[blk_off[b] + i] = b;
-  }
-  // S kept by blocks (upper triangle, a <= b): S stays sparse (a frame
-  // couples to its IMU neighbours and to the frames it shares landmarks
-  // with), so long shots fit in memory (a dense S was ~7 GB at 2000 frames).
-  std::unordered_map<uint64_t, Eigen::MatrixXd> S;
-  auto block = [&](int a, int b) -> Eigen::MatrixXd& {
-    auto it = S.find(uint64_t(a) * uint64_t(nb) + uint64_t(b));
-    if (it != S.end()) return it->second;
-    return S.emplace(uint64_t(a) * uint64_t(nb) + uint64_t(b),
-                     Eigen::MatrixXd::Zero(blk_dim[a], blk_dim[b]))
-        .first->second;
-  };
-  // Per landmark: C_j (3x3) and B_j by block (dim x 3).
-  std::vector<Eigen::Matrix3d> C(np, Eigen::Matrix3d::Zero());
-  std::vector<std::map<int, Eigen::MatrixXd>> B(np);
-  std::vector<std::pair<int, double>> cam;
-  for (int row = 0; row < crs.num_rows; ++row) {
-    cam.clear();
-    int pj = -1;
-    Eigen::RowVector3d jp = Eigen::RowVector3d::Zero();
-    for (int k = crs.rows[row]; k < crs.rows[row + 1]; ++k) {
-      const int c = crs.cols[k];
-      if (c < nc) {
-        cam.push_back({c, crs.values[k]});
-      } else {
-        pj = (c - nc) / 3;
-        jp[(c - nc) % 3] = crs.values[k];
-      }
-    }
-    for (const auto& [ci, vi] : cam) {
-      const int a = col_blk[ci];
-      for (const auto& [cj, vj] : cam) {
-        const int b = col_blk[cj];
-        if (a > b) continue;
-        block(a, b)(ci - blk_off[a], cj - blk_off[b]) += vi * vj;
-      }
-    }
-    if (pj >= 0) {
-      C[pj] += jp.transpose() * jp;
-      for (const auto& [ci, vi] : cam) {
-        const int a = col_blk[ci];
-        auto it = B[pj].find(a);
-        if (it == B[pj].end()) {
-          it = B[pj].emplace(a, Eigen::MatrixXd::Zero(blk_dim[a], 3)).first;
-        }
-        it->second.row(ci - blk_off[a]) += vi * jp;
-      }
-    }
-  }
-  for (int j = 0; j < np; ++j) {
-    if (B[j].empty()) continue;
-    Eigen::LDLT<Eigen::Matrix3d> ldlt(C[j]);
-    if (ldlt.info() != Eigen::Success || C[j].determinant() <= 0) continue;
-    const Eigen::Matrix3d Ci = C[j].inverse();
-    for (const auto& [a, Ba] : B[j]) {
-      const Eigen::MatrixXd BaC = Ba * Ci;
-      for (const auto& [b, Bb] : B[j]) {
-        if (a > b) continue;
-        block(a, b).noalias() -= BaC * Bb.transpose();
-      }
-    }
-    B[j].clear();
-  }
-  std::vector<Eigen::Triplet<double>> trip;
-  for (const auto& [key, m] : S) {
-    const int a = int(key / uint64_t(nb)), b = int(key % uint64_t(nb));
-    for (int i = 0; i < m.rows(); ++i) {
-      for (int k = 0; k < m.cols(); ++k) {
-        const int gi = blk_off[a] + i, gk = blk_off[b] + k;
-        if (a == b && gi > gk) continue;  // the upper triangle of a diagonal block
-        // Lower triangle of S (Eigen's SimplicialLLT reads the Lower part);
-        // the diagonal blocks symmetrised.
-        const double v = a == b ? 0.5 * (m(i, k) + m(k, i)) : m(i, k);
-        trip.emplace_back(std::max(gi, gk), std::min(gi, gk), v);
-      }
-    }
-  }
-  S.clear();
-  // Only the `wanted` blocks' covariance is needed: S X = E (E their unit
-  // columns) by a sparse LDL^T of S (AMD ordering), instead of the full
-  // eigen-decomposition (~10x slower) or a dense Cholesky (memory growing
-  // with the square of the shot length). When S is not numerically positive
-  // definite (pivot ratio below 1e-12, the pseudo-inverse threshold) the
-  // eigen-decomposition pseudo-inverse is used as before, for up to 6000
-  // unknowns.
-  int nw = 0;
-  for (const double* b : wanted) {
-    r.woffset[b] = nw;
-    nw += problem->ParameterBlockTangentSize(const_cast<double*>(b));
-  }
-  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(nc, nw);
-  for (const double* b : wanted) {
-    const int o = r.offset.at(b), w = r.woffset.at(b);
-    const int m = problem->ParameterBlockTangentSize(const_cast<double*>(b));
-    for (int i = 0; i < m; ++i) E(o + i, w + i) = 1.0;
-  }
-  Eigen::SparseMatrix<double> Ssp(nc, nc);
-  Ssp.setFromTriplets(trip.begin(), trip.end());
-  trip.clear();
-  trip.shrink_to_fit();
-  const Eigen::VectorXd diagS = Ssp.diagonal();
-  {
-    // Sparse LDL^T with a fill-reducing ordering (AMD).
-    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> llt(Ssp);
-    if (llt.info() == Eigen::Success) {
-      const Eigen::VectorXd d = llt.vectorD();
-      const double dmax = diagS.cwiseAbs().maxCoeff();
-      if (d.minCoeff() > 1e-12 * std::max(1e-300, dmax)) {
-        if (nw == nc && nc > 1000 && r.woffset == r.offset) {
-          // Every column (the IMU noise estimate): a dense Cholesky of S and
-          // its inverse; the fill of L makes nc sparse solves ~5x slower
-          // (dolly 300 frames, 4500 unknowns: ~50 s against ~11 s).
-          E.resize(0, 0);
-          const Eigen::SparseMatrix<double> full = Ssp.selfadjointView<Eigen::Lower>();
-          const Eigen::LLT<Eigen::MatrixXd> dense{Eigen::MatrixXd(full)};
-          if (dense.info() == Eigen::Success) {
-            r.cov = dense.solve(Eigen::MatrixXd::Identity(nc, nc));
-            r.ok = r.cov.allFinite();
-            if (!r.ok) r.message = "non-finite covariance";
-            return r;
-          }
-          E = Eigen::MatrixXd::Identity(nc, nc);
-        }
-        r.cov = llt.solve(E);
-        r.ok = r.cov.allFinite();
-        if (!r.ok) r.message = "non-finite covariance";
-        return r;
-      }
-    }
-  }
-  if (nc > 6000) {
-    r.message = "marginal information not positive definite (" + std::to_string(nc) +
-                " unknowns: too many for the eigen-decomposition fallback)";
-    return r;
-  }
-  Eigen::MatrixXd A = Eigen::MatrixXd(Ssp);
-  A.triangularView<Eigen::StrictlyUpper>() = A.transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(A);
-  if (es.info() != Eigen::Success) {
-    r.message = "eigen decomposition failed";
-    return r;
-  }
-  const Eigen::VectorXd ev = es.eigenvalues();
-  const double tol = 1e-12 * std::max(1e-300, ev.cwiseAbs().maxCoeff());
-  Eigen::VectorXd inv = Eigen::VectorXd::Zero(nc);
-  for (int i = 0; i < nc; ++i) {
-    if (ev[i] > tol) {
-      inv[i] = 1.0 / ev[i];
-    } else {
-      ++r.rank_deficiency;
-    }
-  }
-  r.cov = es.eigenvectors() * (inv.asDiagonal() * (es.eigenvectors().transpose() * E));
-  r.ok = r.cov.allFinite();
-  if (!r.ok) r.message = "non-finite covariance";
-  return r;
 }
 
 // The inertial windows of the solve: between consecutive solved frames
@@ -344,7 +140,79 @@ struct BaOutcome {
   double scale_sigma_rel = 0;
   double tilt_sigma_rad = 0;
   bool covariance_ok = false;
+  Eigen::Matrix<double, 7, 7> td_bias_cov = Eigen::Matrix<double, 7, 7>::Zero();
+  std::vector<ParameterDetermination> determination;
+  std::vector<WeakDirection> weak_directions;
+  int landmarks_left_out = 0;
 };
+
+// The reported uncertainties from the marginal covariance mc of a solved
+// problem: the 1-sigmas of td, the first-frame biases (block fb), the tilt of
+// the first frame (its 2-dim gauge block) and the scale (the first-to-last
+// distance, last pose); the joint [td; b_a; b_g] covariance; and how well
+// each is determined (solver/covariance.h: DetermineParameter against its
+// prior, WeakDirections of the prior-bearing seven).
+void ReportedUncertainty(ceres::Problem& problem, const MarginalCovarianceResult& mc,
+                         const SolveState* s, const double* td, int fb, int first, int last,
+                         bool has_last, const SolveOptions& opt, BaOutcome* out) {
+  auto cov = [&](const double* a, int ia, const double* b, int ib) {
+    return mc.cov(mc.offset.at(a) + ia, mc.woffset.at(b) + ib);
+  };
+  auto undetermined = [&](const double* b, int i) { return bool(mc.undetermined[mc.woffset.at(b) + i]); };
+  const double* bias = s->bias[fb].data();
+  // [td; b_a; b_g]
+  std::vector<std::pair<const double*, int>> cols = {{td, 0}};
+  for (int i = 0; i < 6; ++i) cols.push_back({bias, i});
+  for (int a = 0; a < 7; ++a) {
+    for (int b = 0; b < 7; ++b) {
+      out->td_bias_cov(a, b) = cov(cols[a].first, cols[a].second, cols[b].first, cols[b].second);
+    }
+  }
+  out->td_bias_cov = 0.5 * (out->td_bias_cov + out->td_bias_cov.transpose()).eval();
+  out->td_sigma = std::sqrt(std::max(0.0, out->td_bias_cov(0, 0)));
+  for (int i = 0; i < 6; ++i) out->bias_sigma[i] = std::sqrt(std::max(0.0, out->td_bias_cov(1 + i, 1 + i)));
+  static const char* kNames[7] = {"td_s",         "accel_bias_x", "accel_bias_y", "accel_bias_z",
+                                  "gyro_bias_x",  "gyro_bias_y",  "gyro_bias_z"};
+  Eigen::VectorXd prior(7);
+  prior << opt.td_prior_sigma_s, Eigen::Vector3d::Constant(opt.accel_bias_prior_sigma),
+      Eigen::Vector3d::Constant(opt.gyro_bias_prior_sigma);
+  bool any_undetermined = false;
+  for (int a = 0; a < 7; ++a) {
+    const bool u = undetermined(cols[a].first, cols[a].second);
+    any_undetermined = any_undetermined || u;
+    out->determination.push_back(DetermineParameter(kNames[a], out->td_bias_cov(a, a), prior[a], u));
+  }
+  if (!any_undetermined) {
+    out->weak_directions = WeakDirections({kNames, kNames + 7}, prior, out->td_bias_cov);
+  }
+  const double* x0 = s->T_W_B[first].data();
+  if (mc.offset.count(x0) && problem.ParameterBlockTangentSize(const_cast<double*>(x0)) == 2) {
+    const double vx = cov(x0, 0, x0, 0), vy = cov(x0, 1, x0, 1);
+    out->tilt_sigma_rad = std::sqrt(std::max(0.0, vx + vy));
+    out->determination.push_back(DetermineParameter("tilt_x_rad", vx, 0.0, undetermined(x0, 0)));
+    out->determination.push_back(DetermineParameter("tilt_y_rad", vy, 0.0, undetermined(x0, 1)));
+  }
+  if (has_last) {
+    const double* xl = s->T_W_B[last].data();
+    Eigen::Matrix3d cp;
+    bool u = false;
+    for (int a = 0; a < 3; ++a) {
+      u = u || undetermined(xl, a);
+      for (int b = 0; b < 3; ++b) cp(a, b) = cov(xl, a, xl, b);
+    }
+    const SE3d Tl = SE3d::FromData(xl);
+    const SE3d Tf = SE3d::FromData(x0);
+    const Eigen::Matrix3d Rl = Tl.so3().matrix();
+    const Eigen::Matrix3d c_t = Rl * cp * Rl.transpose();
+    const Eigen::Vector3d d = Tl.translation() - Tf.translation();
+    if (d.norm() > 1e-6) {
+      const Eigen::Vector3d dir = d.normalized();
+      const double var = dir.dot(c_t * dir) / d.squaredNorm();
+      out->scale_sigma_rel = std::sqrt(std::max(0.0, var));
+      out->determination.push_back(DetermineParameter("scale_relative", var, 0.0, u));
+    }
+  }
+}
 
 // One bundle adjustment over the observations with use[i] = true, at the
 // state's current biases / td as the preintegration linearisation point.
@@ -527,7 +395,7 @@ BaOutcome BundleAdjust(const SolverInput& in, const SolveOptions& opt, double si
     }
     so.linear_solver_ordering = ordering;
   }
-  so.num_threads = std::max(1, opt.num_threads);
+  so.num_threads = std::max(1, opt.ceres_threads);
   so.max_num_iterations = opt.max_iterations;
   so.function_tolerance = 1e-6;
   so.gradient_tolerance = 1e-10;
@@ -579,8 +447,16 @@ BaOutcome BundleAdjust(const SolverInput& in, const SolveOptions& opt, double si
                           " unknowns (more than " + std::to_string(kMaxVceUnknowns) + ")");
     }
     if (vce_here) wanted.assign(others.begin(), others.end());
-    MarginalCovarianceResult mc = MarginalCovariance(&problem, others, point_blocks, wanted);
-    if (vce_here && mc.ok) {
+    MarginalCovarianceOptions mco;
+    mco.num_threads = std::max(1, opt.num_threads);
+    const MarginalCovarianceResult mc =
+        ComputeMarginalCovariance(&problem, others, point_blocks, wanted, mco);
+    const bool any_undetermined =
+        std::find(mc.undetermined.begin(), mc.undetermined.end(), true) != mc.undetermined.end();
+    if (vce_here && mc.ok && any_undetermined) {
+      warnings->push_back("IMU noise estimation skipped: the information has undetermined "
+                          "directions");
+    } else if (vce_here && mc.ok) {
       try {
         *vce = AccumulateVarianceComponents(&problem, others, mc.offset, mc.cov, vce_blocks);
       } catch (const std::exception& e) {
@@ -590,31 +466,16 @@ BaOutcome BundleAdjust(const SolverInput& in, const SolveOptions& opt, double si
     const bool computed = mc.ok && covariance;
     if (covariance && mc.rank_deficiency > 0) {
       warnings->push_back("covariance: " + std::to_string(mc.rank_deficiency) +
-                          " unobservable direction(s) (pseudo-inverse used)");
+                          " direction(s) the data do not determine (reported as not "
+                          "determined in report.json \"determination\")");
     }
-    auto block = [&](const double* b, int n) {
-      return Eigen::MatrixXd(mc.cov.block(mc.offset.at(b), mc.woffset.at(b), n, n));
-    };
+    if (covariance && mc.landmarks_left_out > 0) {
+      Progress(opt, "covariance: " + std::to_string(mc.landmarks_left_out) +
+                        " landmark(s) with undetermined structure left out (conservative)");
+    }
+    out.landmarks_left_out = mc.landmarks_left_out;
     if (computed) {
-      out.td_sigma = std::sqrt(std::max(0.0, block(td, 1)(0, 0)));
-      const Eigen::MatrixXd cb = block(s->bias[fb].data(), 6);
-      if (mc.offset.count(s->T_W_B[first].data()) &&
-          problem.ParameterBlockTangentSize(s->T_W_B[first].data()) == 2) {
-        out.tilt_sigma_rad = std::sqrt(std::max(0.0, block(s->T_W_B[first].data(), 2).trace()));
-      }
-      for (int i = 0; i < 6; ++i) out.bias_sigma[i] = std::sqrt(std::max(0.0, cb(i, i)));
-      if (has_last) {
-        const Eigen::MatrixXd cp = block(s->T_W_B[last].data(), 6);
-        const SE3d Tl = SE3d::FromData(s->T_W_B[last].data());
-        const SE3d Tf = SE3d::FromData(s->T_W_B[first].data());
-        const Eigen::Matrix3d Rl = Tl.so3().matrix();
-        const Eigen::Matrix3d c_t = Rl * cp.topLeftCorner<3, 3>() * Rl.transpose();
-        const Eigen::Vector3d d = Tl.translation() - Tf.translation();
-        if (d.norm() > 1e-6) {
-          const Eigen::Vector3d u = d.normalized();
-          out.scale_sigma_rel = std::sqrt(std::max(0.0, u.dot(c_t * u))) / d.norm();
-        }
-      }
+      ReportedUncertainty(problem, mc, s, td, fb, first, last, has_last, opt, &out);
       out.covariance_ok = true;
     } else if (covariance) {
       warnings->push_back("covariance: not computed (" + mc.message + ")");
@@ -790,6 +651,10 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
   res.scale_sigma_rel = kr->scale_sigma_rel;
   res.tilt_sigma_rad = kr->tilt_sigma_rad;
   res.covariance_ok = kr->covariance_ok;
+  res.td_bias_cov = kr->td_bias_cov;
+  res.determination = kr->determination;
+  res.weak_directions = kr->weak_directions;
+  res.covariance_landmarks_left_out = kr->covariance_landmarks_left_out;
   res.ceres_iterations = kr->ceres_iterations;
   res.final_cost = kr->final_cost;
   res.keyframe_stride = stride;
@@ -1081,6 +946,10 @@ Result<SolveResult> SolveLoaded(const SolverInput& in, const SolveOptions& opt) 
   res.scale_sigma_rel = last.scale_sigma_rel;
   res.tilt_sigma_rad = last.tilt_sigma_rad;
   res.covariance_ok = last.covariance_ok;
+  res.td_bias_cov = last.td_bias_cov;
+  res.determination = last.determination;
+  res.weak_directions = last.weak_directions;
+  res.covariance_landmarks_left_out = last.landmarks_left_out;
   res.noise_px = sigma;
 
   FinalizeResult(in, opt, linked, use, &res);

@@ -22,6 +22,7 @@
 
 #include "core/result.h"
 #include "imu/imu_noise.h"
+#include "solver/covariance.h"
 #include "solver/shot_input.h"
 
 namespace pt {
@@ -30,7 +31,18 @@ struct SolveOptions {
   bool use_imu = true;            // false: --no-imu (vision-only bundle adjustment)
   bool pupil_shift = true;        // false: --no-pupil-shift (central camera)
   bool fixed_focus = false;       // true: --fixed-focus (first frame's lens everywhere)
-  int num_threads = 2;            // Ceres threads
+  // Threads of the parts whose results do not depend on the thread count
+  // (the covariance's Jacobian, the structure refinement of long shots).
+  int num_threads = 2;
+  // Ceres' own threads. 1 (default): the solve is deterministic, the same
+  // bits run after run and at any num_threads. Ceres 2.1 is not with more:
+  // its cost and gradient sums are per-thread partial sums over a dynamic
+  // split of the residual blocks, and its Schur eliminator adds the landmark
+  // updates into the reduced camera matrix under per-cell locks in arrival
+  // order; the last bits then differ from run to run, and on weakly
+  // determined shots an outlier decision or an iteration count with them
+  // (docs/solver.md "Determinism").
+  int ceres_threads = 1;
   double noise_px = 0.0;          // track noise sigma (px per axis); 0: estimated (MAD)
   std::string tracks_path;        // tracks.csv to solve from; empty: SHOT/tracks.csv
   double initial_noise_px = 0.5;  // sigma used before it is estimated
@@ -123,6 +135,16 @@ struct SolveResult {
   // directions of the gauge), rad: sqrt(trace) of their 2x2 covariance.
   double tilt_sigma_rad = 0;
   bool covariance_ok = false;
+  // Joint covariance of [td (s); first-frame b_a (m/s^2); b_g (rad/s)] from
+  // the same marginal (zero when not computed): the consistency tests'
+  // normalised errors use it.
+  Eigen::Matrix<double, 7, 7> td_bias_cov = Eigen::Matrix<double, 7, 7>::Zero();
+  // How well each reported scalar is determined, and the weakest
+  // combinations of the prior-bearing ones (solver/covariance.h;
+  // report.json "determination").
+  std::vector<ParameterDetermination> determination;
+  std::vector<WeakDirection> weak_directions;
+  int covariance_landmarks_left_out = 0;  // structure not determined
   // Keyframed solve (long shots): the stride and number of keyframes the
   // solve ran on before densifying (stride 1: every frame, not keyframed).
   int keyframe_stride = 1;

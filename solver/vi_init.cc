@@ -193,7 +193,7 @@ ceres::Solver::Options SchurOptions(const SolveOptions& options, int max_iterati
       !ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE)) {
     o.linear_solver_type = ceres::DENSE_SCHUR;
   }
-  o.num_threads = std::max(1, options.num_threads);
+  o.num_threads = std::max(1, options.ceres_threads);
   o.max_num_iterations = max_iterations;
   o.function_tolerance = 1e-7;
   o.logging_type = ceres::SILENT;
@@ -1120,7 +1120,7 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
       so.linear_solver_type = ceres::DENSE_QR;
     }
     so.max_num_iterations = 50;
-    so.num_threads = std::max(1, options.num_threads);
+    so.num_threads = std::max(1, options.ceres_threads);
     so.logging_type = ceres::SILENT;
     // Linear least squares first (g free: the global minimum), then with
     // |g| = 9.80665 from there.
