@@ -6,8 +6,10 @@
 //
 // Asserted: the issue-5 position target for handheld (2 mm RMSE after
 // translation + yaw alignment), the inlier reprojection RMS within 15 % of
-// the generator's sigma, and the tilt (gravity direction) error within 3
-// reported sigmas. The 0.02 deg rotation target is NOT asserted here (not met
+// the generator's sigma, and the tilt (gravity direction) error within 3.29
+// sqrt(trace) of its reported covariance (false alarm <= 0.1 %); over the
+// eight seeds the NEES of td and the first-frame biases within the 99.9 %
+// interval of its chi-square (the reported covariance is honest). The 0.02 deg rotation target is NOT asserted here (not met
 // yet: 0.04-0.08 deg, a constant rotation: tilt 0.01-0.06 deg plus a yaw
 // offset the position-based yaw alignment leaves); the trajectory's
 // rotational shape (a constant rotation removed) is held to 0.02 deg.
@@ -15,36 +17,65 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
 
 #include "datasets_synth/synth.h"
 #include "solver/align.h"
 #include "solver/outputs.h"
 #include "solver/solve.h"
+#include "tests/solver/consistency_util.h"
 
 namespace pt {
 namespace {
+
+struct SeedRun {
+  std::string dir;
+  SolverInput input;
+  SolveResult result;
+  nlohmann::json params;
+};
+
+// Generates and solves handheld seed `seed` once (cached: the per-seed test
+// and the NEES over seeds share the solves, in whichever order they run).
+const SeedRun& SolveSeed(int seed) {
+  static std::map<int, std::unique_ptr<SeedRun>> cache;
+  auto it = cache.find(seed);
+  if (it != cache.end()) return *it->second;
+  auto run = std::make_unique<SeedRun>();
+  run->dir =
+      std::string(PT_BINARY_DIR) + "/test_scratch/solver_handheld_seed" + std::to_string(seed);
+  synth::SynthOptions so;
+  so.scenario = "handheld";
+  so.seed = uint64_t(seed);
+  std::filesystem::remove_all(run->dir);
+  const Status gs = synth::GenerateSynthShot(so, run->dir + "/shot");
+  if (!gs.ok()) throw std::runtime_error(gs.error());
+  SolveOptions opt;
+  opt.num_threads = 2;
+  auto r = SolveShot(run->dir + "/shot", opt, &run->input);
+  if (!r.ok()) throw std::runtime_error(r.error());
+  run->result = r.value();
+  const Status ws = WriteSolveOutputs(run->dir + "/out", run->input, run->result, opt);
+  if (!ws.ok()) throw std::runtime_error(ws.error());
+  std::ifstream pf(run->dir + "/shot/truth/params.json");
+  run->params = nlohmann::json::parse(pf);
+  return *(cache[seed] = std::move(run));
+}
 
 class HandheldSeed : public ::testing::TestWithParam<int> {};
 
 TEST_P(HandheldSeed, ConvergesToTruth) {
   const int seed = GetParam();
-  const std::string dir =
-      std::string(PT_BINARY_DIR) + "/test_scratch/solver_handheld_seed" + std::to_string(seed);
-  synth::SynthOptions so;
-  so.scenario = "handheld";
-  so.seed = uint64_t(seed);
-  std::filesystem::remove_all(dir);
-  const Status gs = synth::GenerateSynthShot(so, dir + "/shot");
-  ASSERT_TRUE(gs.ok()) << gs.error();
-
-  SolveOptions opt;
-  opt.num_threads = 2;
-  SolverInput input;
-  auto r = SolveShot(dir + "/shot", opt, &input);
-  ASSERT_TRUE(r.ok()) << r.error();
-  const Status ws = WriteSolveOutputs(dir + "/out", input, r.value(), opt);
-  ASSERT_TRUE(ws.ok()) << ws.error();
+  synth::SynthOptions so;  // the generator's defaults (track noise)
+  const SeedRun& run = SolveSeed(seed);
+  const std::string& dir = run.dir;
+  const SolverInput& input = run.input;
+  const SolveResult* r = &run.result;
 
   auto est = ReadCameraCsv(dir + "/out/camera.csv");
   auto truth = ReadCameraCsv(dir + "/shot/truth/camera.csv");
@@ -63,8 +94,33 @@ TEST_P(HandheldSeed, ConvergesToTruth) {
             << "), RMS " << r->rms_px << " px\n";
   EXPECT_LE(sc.position_rmse_m, 2e-3);
   EXPECT_NEAR(r->rms_px, so.tracks.noise_px, 0.15 * so.tracks.noise_px);
-  EXPECT_LE(sc.tilt_rmse_deg, 3.0 * tilt_sigma_deg);
+  EXPECT_LE(sc.tilt_rmse_deg, kZ999 * tilt_sigma_deg);  // false alarm <= 0.1 %
   EXPECT_LE(rig.rotation_rmse_deg, 0.02);
+}
+
+// The reported covariance is honest over seeds 1-8: the sum of the 7-dof
+// NEES of [td, b_a, b_g] is chi-square(56) if it is; asserted within its
+// two-sided 99.9 % interval (too large: overconfident; too small: the
+// sigmas are inflated). Deterministic (fixed seeds, deterministic solves).
+TEST(HandheldSeeds, NeesOverSeedsWithinChi2Interval) {
+  double sum = 0;
+  int n = 0;
+  for (int seed = 1; seed <= 8; ++seed) {
+    const SeedRun& run = SolveSeed(seed);
+    ASSERT_TRUE(run.result.covariance_ok) << seed;
+    const double nees = TdBiasNees(run.result, run.params);
+    const Eigen::Matrix<double, 7, 1> e = TdBiasError(run.result, run.params);
+    std::cerr << "seed " << seed << ": NEES " << nees << " (z:";
+    for (int i = 0; i < 7; ++i) std::cerr << " " << e[i] / std::sqrt(run.result.td_bias_cov(i, i));
+    std::cerr << ")\n";
+    sum += nees;
+    ++n;
+  }
+  const auto [lo, hi] = Chi2Interval(7 * n);
+  std::cerr << "NEES sum " << sum << " over " << n << " seeds (" << 7 * n
+            << " dof; 99.9 % interval " << lo << " .. " << hi << ")\n";
+  EXPECT_GE(sum, lo);
+  EXPECT_LE(sum, hi);
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds1To8, HandheldSeed, ::testing::Range(1, 9));

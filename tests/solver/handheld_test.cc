@@ -4,8 +4,9 @@
 //
 // Tolerances are the issue-5 targets where they are stated in terms of the
 // noise (reprojection RMS within 15% of sigma_px from params.json; td within
-// 0.5 ms; rotation 0.02 deg; position 2 mm) and 3 reported sigmas for
-// the consistency checks.
+// 0.5 ms; rotation 0.02 deg; position 2 mm); the consistency checks at a
+// false-alarm rate of 0.1 % under the reported covariance
+// (consistency_util.h).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -17,6 +18,7 @@
 #include "solver/align.h"
 #include "solver/outputs.h"
 #include "solver/solve.h"
+#include "tests/solver/consistency_util.h"
 
 namespace pt {
 namespace {
@@ -106,7 +108,7 @@ TEST(HandheldSolve, TrajectoryAccuracy) {
   const double tilt_sigma_deg = s.result.tilt_sigma_rad * 180.0 / M_PI;
   std::cerr << "reported tilt sigma " << tilt_sigma_deg << " deg\n";
   EXPECT_GT(tilt_sigma_deg, 0.0);
-  EXPECT_LE(sc.tilt_rmse_deg, 3.0 * tilt_sigma_deg);
+  EXPECT_LE(sc.tilt_rmse_deg, kZ999 * tilt_sigma_deg);  // false alarm <= 0.1 %
   const TrajectoryScore rig = AlignAndScore(*est, *truth, AlignMode::kRigidFromRotations);
   std::cerr << "rotation RMSE after removing a constant rotation " << rig.rotation_rmse_deg
             << " deg\n";
@@ -131,11 +133,11 @@ TEST(HandheldSolve, TimeOffsetAndBiases) {
   }
   ASSERT_TRUE(s.result.covariance_ok);
   EXPECT_GT(s.result.td_sigma_s, 0.0);
-  // Consistency: within 3 reported sigmas.
-  EXPECT_LE(std::abs(td - td_true), 3.0 * s.result.td_sigma_s);
-  for (int i = 0; i < 3; ++i) {
-    EXPECT_LE(std::abs(b[3 + i] - bg[i].get<double>()), 3.0 * s.result.bias_sigma[3 + i]) << i;
-  }
+  // Consistency: td and the first-frame biases jointly, NEES (7 dof) below
+  // its 99.9 % quantile (consistency_util.h).
+  const double nees = TdBiasNees(s.result, p);
+  std::cerr << "NEES [td, b_a, b_g] " << nees << " (99.9 % quantile " << kChi2Dof7Q999 << ")\n";
+  EXPECT_LE(nees, kChi2Dof7Q999);
 }
 
 }  // namespace

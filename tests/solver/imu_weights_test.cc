@@ -5,8 +5,8 @@
 //    covariance is V_a + V_g at any factors (the linearity the model needs);
 //  - the solve on handheld shots (48 frames, seed 1) generated with the noise
 //    densities scaled by K: the factors recover K^2 (+ the shot's model-error
-//    floor, measured at K = 0.05) and, at K = 3, td / biases / tilt are within
-//    3 reported sigmas.
+//    floor, measured at K = 0.05) and, at K = 3, td / biases (NEES) and tilt
+//    are consistent at a 0.1 % false-alarm rate (consistency_util.h).
 #include "solver/imu_weights.h"
 
 #include <gtest/gtest.h>
@@ -24,6 +24,7 @@
 #include "imu/preintegration.h"
 #include "solver/outputs.h"
 #include "solver/solve.h"
+#include "tests/solver/consistency_util.h"
 
 namespace pt {
 namespace {
@@ -156,34 +157,29 @@ ShotRun SolveWithNoiseScale(double k, bool estimate = true) {
   return run;
 }
 
-// The consistency checks of issue 5: td, first-frame biases, tilt within 3
-// reported sigmas. Returns the worst |error| / sigma.
+// The consistency checks of issue 5 (consistency_util.h, false alarm 0.1 %
+// each): td and the first-frame biases jointly (NEES, 7 dof), the tilt
+// within 3.29 sqrt(trace). Returns the NEES.
 double CheckConsistency(const ShotRun& run, const std::string& what, bool assert_them) {
   SCOPED_TRACE(what);
   const SolveResult& r = run.result;
   EXPECT_TRUE(r.covariance_ok);
-  double worst = 0;
-  auto check = [&](const std::string& name, double err, double sigma) {
-    const double z = std::abs(err) / sigma;
-    worst = std::max(worst, z);
-    std::cerr << "  " << what << " " << name << ": error " << err << ", sigma " << sigma << " ("
-              << z << " sigma)\n";
-    EXPECT_GT(sigma, 0.0) << name;
-    if (assert_them) {
-      EXPECT_LE(z, 3.0) << name;
-    }
-  };
-  check("td_s", run.ev.td_error_s.value_or(1e9), r.td_sigma_s);
-  const auto ba = run.params["imu"]["accel"]["bias_initial"];
-  const auto bg = run.params["imu"]["gyro"]["bias_initial"];
-  for (int i = 0; i < 3; ++i) {
-    check("b_a[" + std::to_string(i) + "]", r.state.bias[0][i] - ba[i].get<double>(),
-          r.bias_sigma[i]);
-    check("b_g[" + std::to_string(i) + "]", r.state.bias[0][3 + i] - bg[i].get<double>(),
-          r.bias_sigma[3 + i]);
+  const Eigen::Matrix<double, 7, 1> e = TdBiasError(r, run.params);
+  for (int i = 0; i < 7; ++i) {
+    const double sd = std::sqrt(r.td_bias_cov(i, i));
+    EXPECT_GT(sd, 0.0) << i;
+    std::cerr << "  " << what << " [td, b_a, b_g][" << i << "]: error " << e[i] << ", sigma "
+              << sd << " (" << e[i] / sd << " sigma)\n";
   }
-  check("tilt_deg", run.ev.gravity_rmse_deg, r.tilt_sigma_rad * 180.0 / M_PI);
-  return worst;
+  const double nees = TdBiasNees(r, run.params);
+  const double tilt_sigma_deg = r.tilt_sigma_rad * 180.0 / M_PI;
+  std::cerr << "  " << what << ": NEES " << nees << " (99.9 % quantile " << kChi2Dof7Q999
+            << "), tilt " << run.ev.gravity_rmse_deg << " deg (sigma " << tilt_sigma_deg << ")\n";
+  if (assert_them) {
+    EXPECT_LE(nees, kChi2Dof7Q999);
+    EXPECT_LE(run.ev.gravity_rmse_deg, kZ999 * tilt_sigma_deg);
+  }
+  return nees;
 }
 
 TEST(ImuNoiseEstimation, RecoversTheScaleOnHandheld) {
@@ -246,13 +242,13 @@ TEST(ImuNoiseEstimation, RecoversTheScaleOnHandheld) {
 }
 
 // Without the estimate, K = 3 is inconsistent (the check above is not
-// vacuous): some error beyond 2.5 sigma on this shot.
+// vacuous): the NEES beyond its 99.9 % quantile on this shot.
 TEST(ImuNoiseEstimation, WithoutItK3IsOverconfident) {
   const ShotRun run = SolveWithNoiseScale(3.0, false);
   EXPECT_FALSE(run.result.imu_noise_estimated);
   EXPECT_EQ(run.result.imu_noise_scale_accel, 1.0);
-  const double worst = CheckConsistency(run, "K=3 assumed", false);
-  EXPECT_GT(worst, 2.5);
+  const double nees = CheckConsistency(run, "K=3 assumed", false);
+  EXPECT_GT(nees, kChi2Dof7Q999);
 }
 
 }  // namespace

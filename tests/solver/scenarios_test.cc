@@ -9,8 +9,9 @@
 // - inlier reprojection RMS within 15 % of the track noise sigma;
 // - position RMSE (translation + yaw aligned): focus_pull <= 2 mm, nodal_pan
 //   <= 5 mm, dolly <= 0.15 % of the distance travelled;
-// - consistency: scale, td and first-frame bias errors within 3 reported
-//   sigmas (scale only where the path spans a plane or a line >= 5 cm);
+// - consistency (consistency_util.h, false alarm 0.1 % per gate): td and
+//   the first-frame biases jointly (NEES, 7 dof), the scale (where the path
+//   spans a plane or a line >= 5 cm) and the tilt;
 // - focus_pull: the default at least 2x more accurate in position than
 //   --no-pupil-shift and than --fixed-focus;
 // - low_texture: through the sparse stretch (frames with fewer than a tenth of
@@ -23,7 +24,7 @@
 // the body against gravity: with the generator's bias (0.02 m/s^2 per axis,
 // 0.117 deg of tilt) the solve reports tilt sigmas of 0.10-0.15 deg on dolly
 // and focus_pull, where no estimator can reach 0.02 deg (docs/solver.md).
-// What is asserted instead: the tilt error within 3 reported tilt sigmas, and
+// What is asserted instead: the tilt error within 3.29 reported tilt sigmas, and
 // the rotations right to 0.02 deg once one constant rotation is removed
 // (AlignMode::kRigidFromRotations: the shape of the rotation track).
 #include <gtest/gtest.h>
@@ -42,6 +43,7 @@
 #include "solver/align.h"
 #include "solver/outputs.h"
 #include "solver/solve.h"
+#include "tests/solver/consistency_util.h"
 
 namespace pt {
 namespace {
@@ -129,10 +131,12 @@ void CheckCommon(const Solved& s) {
   const double sigma = s.params["tracks"]["sigma_px"].get<double>();
   EXPECT_NEAR(s.result.rms_px, sigma, 0.15 * sigma);
 
-  // Rotation: tilt within 3 reported sigmas; the shape to 0.02 deg.
+  // Rotation: the tilt error magnitude within 3.29 sqrt(trace) of its
+  // reported covariance (false alarm <= 0.1 %, consistency_util.h); the
+  // shape to 0.02 deg.
   const double tilt_sigma_deg = s.result.tilt_sigma_rad * kRadToDeg;
   EXPECT_GT(tilt_sigma_deg, 0.0);
-  EXPECT_LE(s.ev.gravity_rmse_deg, 3.0 * tilt_sigma_deg);
+  EXPECT_LE(s.ev.gravity_rmse_deg, kZ999 * tilt_sigma_deg);
   auto est = ReadCameraCsv(s.out + "/camera.csv");
   auto truth = ReadCameraCsv(s.shot + "/truth/camera.csv");
   ASSERT_TRUE(est.ok() && truth.ok());
@@ -141,30 +145,31 @@ void CheckCommon(const Solved& s) {
             << " deg\n";
   EXPECT_LE(rig.rotation_rmse_deg, 0.02);
 
-  // Consistency with the reported uncertainties.
+  // Consistency with the reported uncertainties: td and the first-frame
+  // biases jointly (NEES, 7 dof, below its 99.9 % quantile), the scale
+  // within 3.29 sigma (two-sided 0.1 %). The outcome on these fixed seeds is
+  // deterministic (issue 12).
   ASSERT_TRUE(s.result.covariance_ok);
   ASSERT_TRUE(s.ev.td_error_s.has_value());
-  std::cerr << "  td error " << *s.ev.td_error_s * 1e3 << " ms (sigma "
-            << s.result.td_sigma_s * 1e3 << ")\n";
   EXPECT_GT(s.result.td_sigma_s, 0.0);
-  EXPECT_LE(std::abs(*s.ev.td_error_s), 3.0 * s.result.td_sigma_s);
   if (s.ev.scale_error.has_value()) {
     std::cerr << "  scale error " << *s.ev.scale_error << " (sigma " << s.result.scale_sigma_rel
               << ")\n";
     EXPECT_GT(s.result.scale_sigma_rel, 0.0);
-    EXPECT_LE(std::abs(*s.ev.scale_error), 3.0 * s.result.scale_sigma_rel);
+    EXPECT_LE(std::abs(*s.ev.scale_error), kZ999 * s.result.scale_sigma_rel);
   }
-  const auto ba = s.params["imu"]["accel"]["bias_initial"];
-  const auto bg = s.params["imu"]["gyro"]["bias_initial"];
-  const auto& b = s.result.state.bias[0];
-  for (int i = 0; i < 3; ++i) {
-    std::cerr << "  b_a[" << i << "] err " << b[i] - ba[i].get<double>() << " (sigma "
-              << s.result.bias_sigma[i] << "), b_g[" << i << "] err "
-              << b[3 + i] - bg[i].get<double>() << " (sigma " << s.result.bias_sigma[3 + i]
-              << ")\n";
-    EXPECT_LE(std::abs(b[i] - ba[i].get<double>()), 3.0 * s.result.bias_sigma[i]) << i;
-    EXPECT_LE(std::abs(b[3 + i] - bg[i].get<double>()), 3.0 * s.result.bias_sigma[3 + i]) << i;
+  const Eigen::Matrix<double, 7, 1> e = TdBiasError(s.result, s.params);
+  static const char* kNames[7] = {"td", "b_a[0]", "b_a[1]", "b_a[2]", "b_g[0]", "b_g[1]", "b_g[2]"};
+  for (int i = 0; i < 7; ++i) {
+    const double sd = std::sqrt(s.result.td_bias_cov(i, i));
+    EXPECT_GT(sd, 0.0) << kNames[i];
+    std::cerr << "  " << kNames[i] << " error " << e[i] << " (sigma " << sd << ", "
+              << e[i] / sd << " sigma)\n";
   }
+  const double nees = TdBiasNees(s.result, s.params);
+  std::cerr << "  NEES [td, b_a, b_g] " << nees << " (7 dof, 99.9 % quantile " << kChi2Dof7Q999
+            << ")\n";
+  EXPECT_LE(nees, kChi2Dof7Q999);
 }
 
 // Test sizes: dolly at 48 frames (2 s of its 4; the 96-frame figures are in
@@ -320,27 +325,25 @@ TEST_P(ImuNoiseMismatch, HandheldStaysWithinTargets) {
   EXPECT_LE(std::abs(*ev->td_error_s), 0.5e-3);
   EXPECT_LE(rig.rotation_rmse_deg, 0.02);
   // Consistency (issue 5 section 4): with the IMU noise variance factors
-  // estimated (solver/imu_weights.h) td, the first-frame biases and the tilt
-  // are within 3 reported sigmas either way (at K = 3 with the assumed noise
-  // td was 3.0 sigma and b_a 4.9 sigma off).
+  // estimated (solver/imu_weights.h) td and the first-frame biases jointly
+  // (NEES, 7 dof, below its 99.9 % quantile) and the tilt (3.29 sqrt(trace))
+  // either way (at K = 3 with the assumed noise td was 3.0 sigma and b_a 4.9
+  // sigma off).
   std::cerr << "  IMU noise factors: accel " << r->imu_noise_scale_accel << ", gyro "
             << r->imu_noise_scale_gyro << " (true " << k * k << ")\n";
   EXPECT_TRUE(r->imu_noise_estimated);
   ASSERT_TRUE(r->covariance_ok);
-  EXPECT_LE(std::abs(*ev->td_error_s), 3.0 * r->td_sigma_s);
-  EXPECT_LE(ev->gravity_rmse_deg, 3.0 * r->tilt_sigma_rad * kRadToDeg);
+  EXPECT_LE(ev->gravity_rmse_deg, kZ999 * r->tilt_sigma_rad * kRadToDeg);
   std::ifstream pf(dir + "/shot/truth/params.json");
   const nlohmann::json params = nlohmann::json::parse(pf);
-  const auto ba = params["imu"]["accel"]["bias_initial"];
-  const auto bg = params["imu"]["gyro"]["bias_initial"];
-  const auto& b = r->state.bias[0];
-  for (int i = 0; i < 3; ++i) {
-    std::cerr << "  b_a[" << i << "] err " << b[i] - ba[i].get<double>() << " (sigma "
-              << r->bias_sigma[i] << "), b_g[" << i << "] err " << b[3 + i] - bg[i].get<double>()
-              << " (sigma " << r->bias_sigma[3 + i] << ")\n";
-    EXPECT_LE(std::abs(b[i] - ba[i].get<double>()), 3.0 * r->bias_sigma[i]) << i;
-    EXPECT_LE(std::abs(b[3 + i] - bg[i].get<double>()), 3.0 * r->bias_sigma[3 + i]) << i;
+  const Eigen::Matrix<double, 7, 1> e = TdBiasError(r.value(), params);
+  for (int i = 0; i < 7; ++i) {
+    std::cerr << "  [td, b_a, b_g][" << i << "] error " << e[i] << " (sigma "
+              << std::sqrt(r->td_bias_cov(i, i)) << ")\n";
   }
+  const double nees = TdBiasNees(r.value(), params);
+  std::cerr << "  NEES [td, b_a, b_g] " << nees << " (99.9 % quantile " << kChi2Dof7Q999 << ")\n";
+  EXPECT_LE(nees, kChi2Dof7Q999);
 }
 
 INSTANTIATE_TEST_SUITE_P(ThreeTimesEitherWay, ImuNoiseMismatch, ::testing::Values(3.0, 1.0 / 3.0));
