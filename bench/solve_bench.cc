@@ -54,12 +54,13 @@ void RunSolve(benchmark::State& state, const std::string& shot, const pt::SolveO
 void BM_SolveHandheld48(benchmark::State& state) {
   const std::string shot = std::string(PT_SHARED_DIR) + "/reference/sample_shots/handheld_48";
   pt::SolveOptions opt;
-  opt.num_threads = int(state.range(0));
+  // ceres_threads 1 is the deterministic default; 2 shows what it costs.
+  opt.ceres_threads = int(state.range(0));
   opt.compute_covariance = state.range(1) != 0;
   RunSolve(state, shot, opt);
 }
 BENCHMARK(BM_SolveHandheld48)
-    ->ArgNames({"threads", "covariance"})
+    ->ArgNames({"ceres_threads", "covariance"})
     ->Args({1, 0})
     ->Args({2, 0})
     ->Args({2, 1})

@@ -14,6 +14,7 @@
 #include "solver/covariance.h"
 #include "solver/imu_weights.h"
 #include "solver/keyframes.h"
+#include "solver/ordering.h"
 #include "solver/residuals.h"
 #include "solver/vi_init.h"
 
@@ -369,32 +370,32 @@ BaOutcome BundleAdjust(const SolverInput& in, const SolveOptions& opt, double si
     }
   }
 
+  // The problem's blocks in a canonical order (solver/ordering.h): the
+  // landmarks in index order; per frame its pose, velocity and bias; td; sim.
+  std::vector<double*> point_list, frame_list;
+  for (int j = 0; j < nl; ++j) {
+    if (problem.HasParameterBlock(s->points[j].data())) point_list.push_back(s->points[j].data());
+  }
+  for (int k = 0; k < nf; ++k) {
+    for (double* b : {s->T_W_B[k].data(), s->v_W[k].data(), s->bias[k].data()}) {
+      if (problem.HasParameterBlock(b)) frame_list.push_back(b);
+    }
+  }
+  if (problem.HasParameterBlock(td)) frame_list.push_back(td);
+  if (sim != nullptr && problem.HasParameterBlock(sim)) frame_list.push_back(sim);
+
   ceres::Solver::Options so;
   const bool sparse = ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ||
                       ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE);
   if (motion_only) {
     // Landmarks held (up to sim): what is left is a chain of frames coupled
     // by the IMU windows, plus the few shot-wide unknowns (td, sim).
-    std::vector<double*> blocks;
-    problem.GetParameterBlocks(&blocks);
-    for (double* b : blocks) {
-      const bool is_point = problem.ParameterBlockSize(b) == 3 && b >= s->points.front().data() &&
-                            b <= s->points.back().data();
-      if (is_point) problem.SetParameterBlockConstant(b);
-    }
+    for (double* b : point_list) problem.SetParameterBlockConstant(b);
     so.linear_solver_type = sparse ? ceres::SPARSE_NORMAL_CHOLESKY : ceres::DENSE_QR;
   } else {
     so.linear_solver_type = sparse ? ceres::SPARSE_SCHUR : ceres::DENSE_SCHUR;
-    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-    std::vector<double*> blocks;
-    problem.GetParameterBlocks(&blocks);
-    for (double* b : blocks) {
-      const bool is_point = problem.ParameterBlockSize(b) == 3 && b >= s->points.front().data() &&
-                            b <= s->points.back().data();
-      ordering->AddElementToGroup(b, is_point ? 0 : 1);
-    }
-    so.linear_solver_ordering = ordering;
   }
+  so.linear_solver_ordering = DeterministicOrdering(problem, point_list, frame_list);
   so.num_threads = std::max(1, opt.ceres_threads);
   so.max_num_iterations = opt.max_iterations;
   so.function_tolerance = 1e-6;
@@ -420,15 +421,11 @@ BaOutcome BundleAdjust(const SolverInput& in, const SolveOptions& opt, double si
     // by their Schur complement; see MarginalCovariance).
     std::vector<double*> others;
     std::vector<double*> point_blocks;
-    {
-      std::vector<double*> all;
-      problem.GetParameterBlocks(&all);
-      for (double* b : all) {
-        const bool is_point = problem.ParameterBlockSize(b) == 3 && b >= s->points.front().data() &&
-                              b <= s->points.back().data();
-        if (problem.IsParameterBlockConstant(b)) continue;
-        (is_point ? point_blocks : others).push_back(b);
-      }
+    for (double* b : frame_list) {
+      if (!problem.IsParameterBlockConstant(b)) others.push_back(b);
+    }
+    for (double* b : point_list) {
+      if (!problem.IsParameterBlockConstant(b)) point_blocks.push_back(b);
     }
     std::vector<const double*> wanted = {td, s->bias[fb].data()};
     if (problem.ParameterBlockTangentSize(s->T_W_B[first].data()) == 2 &&

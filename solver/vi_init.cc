@@ -12,6 +12,7 @@
 #include "core/frames.h"
 #include "imu/preintegration_factor.h"
 #include "lie/so3.h"
+#include "solver/ordering.h"
 #include "solver/residuals.h"
 
 namespace pt {
@@ -771,19 +772,15 @@ void VisionSeed::Adjust(int fixed_frame, int iterations) {
     problem.SetParameterBlockConstant(p_[fixed_frame].data());
   }
   ceres::Solver::Options so = SchurOptions(options_, iterations);
-  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  std::vector<double*> e, f;
   for (int j = 0; j < nl_; ++j) {
-    if (has_P_[j] && problem.HasParameterBlock(P_[j].data())) {
-      ordering->AddElementToGroup(P_[j].data(), 0);
-    }
+    if (has_P_[j]) e.push_back(P_[j].data());
   }
   for (int k = 0; k < nf_; ++k) {
-    if (problem.HasParameterBlock(phi[k].data())) {
-      ordering->AddElementToGroup(phi[k].data(), 1);
-      ordering->AddElementToGroup(p_[k].data(), 1);
-    }
+    f.push_back(phi[k].data());
+    f.push_back(p_[k].data());
   }
-  so.linear_solver_ordering = ordering;
+  so.linear_solver_ordering = DeterministicOrdering(problem, e, f);
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
   LogCeresSummary("init: seed adjustment", summary);
@@ -1047,15 +1044,15 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
       problem.SetParameterBlockConstant(phi[0].data());
     }
     ceres::Solver::Options so = SchurOptions(options, 50);
-    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+    std::vector<double*> e, f;
     for (int j = 0; j < nl; ++j) {
-      if (has_point[j]) ordering->AddElementToGroup(&rho[j], 0);
+      if (has_point[j]) e.push_back(&rho[j]);
     }
     for (int k = 0; k < nf; ++k) {
-      if (problem.HasParameterBlock(p[k].data())) ordering->AddElementToGroup(p[k].data(), 1);
-      if (problem.HasParameterBlock(phi[k].data())) ordering->AddElementToGroup(phi[k].data(), 1);
+      f.push_back(p[k].data());
+      f.push_back(phi[k].data());
     }
-    so.linear_solver_ordering = ordering;
+    so.linear_solver_ordering = DeterministicOrdering(problem, e, f);
     ceres::Solver::Summary summary;
     ceres::Solve(so, &problem, &summary);
     LogCeresSummary("init: vision stage A", summary);
@@ -1122,6 +1119,17 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
     so.max_num_iterations = 50;
     so.num_threads = std::max(1, options.ceres_threads);
     so.logging_type = ceres::SILENT;
+    {
+      std::vector<double*> f;
+      for (int k = 0; k < nf; ++k) {
+        f.push_back(pb[k].data());
+        f.push_back(v[k].data());
+      }
+      f.push_back(g_G.data());
+      f.push_back(ba.data());
+      f.push_back(&scale);
+      so.linear_solver_ordering = DeterministicOrdering(problem, {}, f);
+    }
     // Linear least squares first (g free: the global minimum), then with
     // |g| = 9.80665 from there.
     for (int phase = 0; phase < 2; ++phase) {
@@ -1178,17 +1186,17 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
                            nullptr, ba.data());
     if (joint.HasParameterBlock(p[0].data())) joint.SetParameterBlockConstant(p[0].data());
     ceres::Solver::Options jo = SchurOptions(options, 30);
-    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+    std::vector<double*> e, f;
     for (int j = 0; j < nl; ++j) {
-      if (has_point[j]) ordering->AddElementToGroup(&rho[j], 0);
+      if (has_point[j]) e.push_back(&rho[j]);
     }
     for (int k = 0; k < nf; ++k) {
-      if (joint.HasParameterBlock(p[k].data())) ordering->AddElementToGroup(p[k].data(), 1);
-      if (joint.HasParameterBlock(v[k].data())) ordering->AddElementToGroup(v[k].data(), 1);
+      f.push_back(p[k].data());
+      f.push_back(v[k].data());
     }
-    ordering->AddElementToGroup(g_G.data(), 1);
-    ordering->AddElementToGroup(ba.data(), 1);
-    jo.linear_solver_ordering = ordering;
+    f.push_back(g_G.data());
+    f.push_back(ba.data());
+    jo.linear_solver_ordering = DeterministicOrdering(joint, e, f);
     ceres::Solver::Summary js;
     ceres::Solve(jo, &joint, &js);
     LogCeresSummary("init: joint stage C", js);
