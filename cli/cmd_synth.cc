@@ -1,11 +1,13 @@
 // pupiltrack synth --scenario NAME -o DIR: write a synthetic shot with known truth.
 #include <chrono>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "cli/command.h"
+#include "core/csv.h"
 #include "datasets_synth/render.h"
 #include "datasets_synth/synth.h"
 
@@ -29,12 +31,25 @@ struct SynthArgs {
   double noise_px = 0.3;
   double outliers = 0.02;
   double imu_noise_scale = 1.0;
+  // Replay scenarios.
+  std::string replay_dir, imu_replay, trajectory_replay, replay_cut;
+  double replay_start = -1, replay_duration = -1;
 };
 
+// Simulated scenarios under "Scenarios:" (scripts/scenario_table.py reads
+// that list), replays of real recordings under a heading of their own.
 std::string ScenarioList() {
-  std::string s;
+  std::string s = "Scenarios:\n", r;
   for (const auto& sc : pt::synth::Scenarios()) {
-    s += "  " + sc.name + ": " + sc.summary + "\n";
+    (sc.replay ? r : s) += "  " + sc.name + ": " + sc.summary + "\n";
+  }
+  if (!r.empty()) {
+    s += "Replays of real recordings (--replay-*):\n" + r + "Replay cuts:\n";
+    for (const auto& c : pt::synth::ReplayCuts()) {
+      s += "  " + c.name + ": start " + pt::FormatDouble(c.start_s) + " s, " +
+           (c.duration_s > 0 ? pt::FormatDouble(c.duration_s) + " s" : std::string("all")) +
+           ": " + c.summary + "\n";
+    }
   }
   return s;
 }
@@ -49,8 +64,7 @@ void Setup(CLI::App& app) {
       "lens_k61.bin (a synthetic K61 calibration the raw values invert), lens_distortion.bin,\n"
       "lens_shading.bin, frames.csv, shot.json, and truth/ (body.csv, camera.csv,\n"
       "points.csv, imu_truth.csv, params.json with every value chosen). The same seed gives\n"
-      "the same bytes. Models and defaults: docs/datasets_synth.md.\n"
-      "Scenarios:\n" +
+      "the same bytes. Models and defaults: docs/datasets_synth.md.\n" +
           ScenarioList());
   std::vector<std::string> names;
   for (const auto& sc : pt::synth::Scenarios()) names.push_back(sc.name);
@@ -106,6 +120,27 @@ void Setup(CLI::App& app) {
                   "1 on axis reads 80% of full scale (brighter stops clip); 0 (default): "
                   "exposure compensated for the iris, only vignetting follows the T-stop")
       ->check(CLI::Range(0.0, 1000.0));
+  cmd->add_option("--replay-dir", args->replay_dir,
+                  "replay scenarios: an EuRoC-format folder (mav0/) holding imu0/data.csv and "
+                  "gt0/data.csv (or state_groundtruth_estimate0/data.csv); default: "
+                  "the shared EuRoC V1_02 recording (" + pt::synth::DefaultReplayDir() + ")");
+  cmd->add_option("--imu-replay", args->imu_replay,
+                  "replay scenarios: the recorded IMU, EuRoC imu0/data.csv format (t [ns], gyro "
+                  "xyz rad/s, accel xyz m/s^2, 200 Hz in EuRoC); overrides --replay-dir's");
+  cmd->add_option("--trajectory-replay", args->trajectory_replay,
+                  "replay scenarios: the ground truth, EuRoC state_groundtruth_estimate0 format "
+                  "(t [ns], p xyz, q wxyz world<-IMU, v xyz, b_w xyz, b_a xyz); the body frame "
+                  "B is the recording's IMU frame; overrides --replay-dir's");
+  cmd->add_option("--replay-cut", args->replay_cut,
+                  "replay scenarios: which part of the recording (list above; default full)");
+  cmd->add_option("--replay-start", args->replay_start,
+                  "replay scenarios: start of the shot, seconds after the first instant where "
+                  "IMU and ground truth both exist plus a 0.15 s lead-in (default: the cut's)")
+      ->check(CLI::Range(0.0, 1e6));
+  cmd->add_option("--replay-duration", args->replay_duration,
+                  "replay scenarios: length of the shot, seconds (default: the cut's; --frames "
+                  "overrides it)")
+      ->check(CLI::Range(1e-3, 1e6));
   cmd->add_flag("-q,--quiet", args->quiet, "no progress or summary output");
   cmd->callback([args]() {
     pt::synth::SynthOptions options;
@@ -120,6 +155,28 @@ void Setup(CLI::App& app) {
     options.tracks.noise_px = args->noise_px;
     options.tracks.outlier_fraction = args->outliers;
     options.imu.ScaleNoise(args->imu_noise_scale);
+    const bool replay = pt::synth::FindScenario(args->scenario)->replay;
+    const bool replay_flags = !args->replay_dir.empty() || !args->imu_replay.empty() ||
+                              !args->trajectory_replay.empty() || !args->replay_cut.empty() ||
+                              args->replay_start >= 0 || args->replay_duration > 0;
+    if (replay_flags && !replay) {
+      pt::cli::Fail("synth", "--replay-* / --imu-replay / --trajectory-replay need a replay "
+                    "scenario (euroc_replay), not '" + args->scenario + "'", 2);
+    }
+    if (replay) {
+      pt::synth::ReplayOptions& r = options.replay;
+      if (!args->replay_dir.empty()) {
+        const std::string gt = args->replay_dir + "/gt0/data.csv";
+        const std::string est = args->replay_dir + "/state_groundtruth_estimate0/data.csv";
+        r.imu_csv = args->replay_dir + "/imu0/data.csv";
+        r.gt_csv = std::filesystem::exists(gt) || !std::filesystem::exists(est) ? gt : est;
+      }
+      if (!args->imu_replay.empty()) r.imu_csv = args->imu_replay;
+      if (!args->trajectory_replay.empty()) r.gt_csv = args->trajectory_replay;
+      if (!args->replay_cut.empty()) r.cut = args->replay_cut;
+      r.start_s = args->replay_start;
+      r.duration_s = args->replay_duration;
+    }
     std::string why;
     if (!options.Check(&why)) pt::cli::Fail("synth", why, 2);
 

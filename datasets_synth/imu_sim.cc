@@ -100,7 +100,8 @@ int DeliveringPoll(double t_last, double T) {
 
 ImuSimulation SimulateImu(const BodyTrajectory& trajectory, const PollSchedule& schedule,
                           const ImuSimOptions& o, const SynthK61& k61, Rng& rng,
-                          const std::function<void(double)>& progress) {
+                          const std::function<void(double)>& progress,
+                          const ImuMeasurementSource* measured) {
   if (!o.Check()) throw std::invalid_argument("SimulateImu: ImuSimOptions::Check() failed");
   if (schedule.n_polls < 1 || !(schedule.interval_s > 0)) {
     throw std::invalid_argument("SimulateImu: need at least one poll and a positive interval");
@@ -161,12 +162,20 @@ ImuSimulation SimulateImu(const BodyTrajectory& trajectory, const PollSchedule& 
       for (int i = 0; i < kSamplesPerBurst; ++i) {
         SimSample x;
         x.t = clock.TimeOfPhase(double(8 * b + i));
-        if (!out.empty()) bias += Gaussian3(noise_rng[s], bias_rw[s] * std::sqrt(x.t - t_prev));
-        t_prev = x.t;
         const IdealImu ideal = IdealImuAt(trajectory.At(x.t));
         x.ideal = (s == kAccelSensor) ? ideal.accel : ideal.gyro;
-        x.bias = bias;
-        x.meas = x.ideal + bias + Gaussian3(noise_rng[s], sigma);
+        if (measured) {
+          // A recording: its own noise and bias, nothing added.
+          x.bias = measured->Bias(s, x.t);
+          x.meas = measured->Measured(s, x.t);
+          if (out.empty()) st.bias_initial = x.bias;
+          bias = x.bias;
+        } else {
+          if (!out.empty()) bias += Gaussian3(noise_rng[s], bias_rw[s] * std::sqrt(x.t - t_prev));
+          x.bias = bias;
+          x.meas = x.ideal + bias + Gaussian3(noise_rng[s], sigma);
+        }
+        t_prev = x.t;
         Eigen::Vector3d raw;
         if (s == kAccelSensor) {
           raw = InvertAccel(k61, x.meas);

@@ -155,6 +155,22 @@ struct ImuSimulation {
   Eigen::Vector3d mag_field_W = Eigen::Vector3d::Zero();
 };
 
+// Measured samples taken from elsewhere instead of simulated: a real
+// recording resampled onto the lens's clocks (replay.h). With a source,
+// SimulateImu sets, per sample n of sensor s at its true time t_n,
+//   meas = Measured(s, t_n)   (written to kdi.bin through the K61 inverse),
+//   bias = Bias(s, t_n)       (what the source knows of the bias in meas),
+//   ideal = IdealImuAt(trajectory) as without a source,
+// and adds no noise and no bias of its own (the clocks and the magnetometer
+// draw from their own child generators, so they are those of the same seed
+// without a source). Units as SimSample: m/s^2 (accel), rad/s (gyro), in B.
+class ImuMeasurementSource {
+ public:
+  virtual ~ImuMeasurementSource() = default;
+  virtual Eigen::Vector3d Measured(int sensor, double t) const = 0;
+  virtual Eigen::Vector3d Bias(int sensor, double t) const = 0;
+};
+
 // The shot's poll schedule.
 struct PollSchedule {
   int n_polls = 0;
@@ -176,8 +192,12 @@ uint16_t TimeToTicks(double t, uint16_t tick0);
 // options.Check() and n_polls >= 1. Gyro inversion failure throws
 // std::runtime_error (it cannot happen for finite rates).
 // `progress` (optional) receives the fraction done, every few thousand samples.
+// `measured` (optional): the measurements come from it (ImuMeasurementSource)
+// instead of ideal + bias + noise; bias_initial / bias_final are its biases at
+// the first and last sample.
 ImuSimulation SimulateImu(const BodyTrajectory& trajectory, const PollSchedule& schedule,
                           const ImuSimOptions& options, const SynthK61& k61, Rng& rng,
-                          const std::function<void(double)>& progress = {});
+                          const std::function<void(double)>& progress = {},
+                          const ImuMeasurementSource* measured = nullptr);
 
 }  // namespace pt::synth

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "core/frames.h"
+#include "datasets_synth/replay.h"
 
 namespace pt::synth {
 
@@ -577,6 +578,10 @@ const std::vector<ScenarioInfo>& Scenarios() {
       {"crane_long",
        "outdoor crane rise and 90 deg arc, ~200 tracks per frame; 2000 frames (performance)",
        2000.0 / 24.0, &BuildCraneLong},
+      {"euroc_replay",
+       "REAL recording (EuRoC V1_02 by default): its IMU samples on the lens clocks, its "
+       "ground truth as the motion, a room scene; --replay-cut full|static_start|mid_flight",
+       0.0, &BuildEurocReplay, /*replay=*/true},
   };
   return kScenarios;
 }

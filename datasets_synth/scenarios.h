@@ -25,6 +25,9 @@
 
 namespace pt::synth {
 
+struct ReplayWindow;          // replay.h
+class ImuMeasurementSource;  // imu_sim.h
+
 // What a scenario needs to know about the shot.
 struct ScenarioContext {
   int n_frames = 0;
@@ -32,6 +35,8 @@ struct ScenarioContext {
   double poll_interval_s = 1.0 / 24.0;  // lens clock
   double td_s = 0.0;                    // exposure = poll + td
   SynthLens lens;
+  // Replay scenarios (ScenarioInfo::replay): the recording and its cut.
+  const ReplayWindow* replay = nullptr;
 };
 
 struct ScenarioSetup {
@@ -44,6 +49,8 @@ struct ScenarioSetup {
   std::optional<SynthLens> lens;
   std::string description;   // one line, for params.json
   std::string details_json;  // a JSON object: the scenario's own choices
+  // Replay: the recorded IMU to write instead of a simulated one (imu_sim.h).
+  std::shared_ptr<const ImuMeasurementSource> measured_imu;
 };
 
 struct ScenarioInfo {
@@ -51,9 +58,12 @@ struct ScenarioInfo {
   std::string summary;            // one line for --help
   double default_duration_s = 0;  // default frames = round(duration fps)
   ScenarioSetup (*build)(const ScenarioContext& context, Rng& rng) = nullptr;
+  // A replay of a real recording (replay.h): the frame count comes from the
+  // cut, the context carries the recording, the IMU is the recording's.
+  bool replay = false;
 };
 
-// Every scenario, in --help order.
+// Every scenario, in --help order (replay scenarios last).
 const std::vector<ScenarioInfo>& Scenarios();
 // nullptr if unknown.
 const ScenarioInfo* FindScenario(const std::string& name);

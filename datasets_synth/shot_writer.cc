@@ -132,6 +132,16 @@ nlohmann::json ParamsJson(const SynthShot& shot) {
     c["bias0_sigma"] = b0[s];
     c["bias_initial"] = Vec(st.bias_initial);
     c["bias_final"] = Vec(st.bias_final);
+    if (shot.measured_imu) {
+      // A recording: its own noise and biases; nothing simulated.
+      c["noise_density"] = nullptr;
+      c["sigma_per_sample"] = nullptr;
+      c["bias_rw"] = nullptr;
+      c["bias0_sigma"] = nullptr;
+      c["bias_note"] =
+          "recorded IMU: bias_initial / bias_final are the recording's ground-truth biases at "
+          "the first / last frame's exposure; no noise or bias was added";
+    }
     c["rate_nominal_hz"] = clock.nominal_hz();
     c["rate_variation"] = o.imu.rate_variation;
     for (const DriftingClock::Term& t : clock.terms()) {
@@ -150,6 +160,8 @@ nlohmann::json ParamsJson(const SynthShot& shot) {
                 {"field_world_T", Vec(shot.imu.mag_field_W)},
                 {"sigma", o.imu.mag_noise_sigma},
                 {"n_clipped", shot.imu.mag_clipped}};
+  imu["source"] = shot.measured_imu ? "recording (scenario_details: files, resampling)"
+                                     : "simulated (ideal + bias + white noise)";
   j["imu"] = imu;
   j["k61"] = {{"acc", Rows<4>(shot.k61.acc)},
               {"gyro", Rows<7>(shot.k61.gyro)},

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 namespace pt::synth {
 
@@ -23,6 +24,7 @@ bool SynthOptions::Check(std::string* why) const {
   if (!imu.Check()) return fail("IMU options out of range (ImuSimOptions::Check)");
   if (!k61.Check()) return fail("K61 options out of range (K61SynthOptions::Check)");
   if (std::string w; !tracks.Check(&w)) return fail(w);
+  if (std::string w; FindScenario(scenario)->replay && !replay.Check(&w)) return fail(w);
   if (!(lens.S_min_mm > 0 && lens.a_nom_mm > 0)) return fail("lens S_min and a_nom must be > 0");
   for (int d : drop_polls) {
     if (d <= 0) return fail("drop_polls: poll 0 (time zero) cannot be dropped, nor negative ones");
@@ -52,7 +54,16 @@ Result<SynthShot> BuildSynthShot(const SynthOptions& options, const ProgressFn& 
 
   SynthShot shot;
   shot.options = options;
-  if (shot.options.frames == 0) {
+  const double poll_interval_s = (1.0 / options.fps) * (1.0 + options.clock_drift_ppm * 1e-6);
+  std::optional<ReplayWindow> replay;
+  if (scenario.replay) {
+    // The recording decides the frame count (its cut), unless --frames.
+    Result<ReplayWindow> w =
+        LoadReplayWindow(options.replay, options.fps, poll_interval_s, options.td_s, options.frames);
+    if (!w) return R::Fail("synth: " + w.error());
+    replay = std::move(w).value();
+    shot.options.frames = replay->n_frames;
+  } else if (shot.options.frames == 0) {
     shot.options.frames = std::max(1, int(std::lround(scenario.default_duration_s * options.fps)));
   }
   const int n = shot.options.frames;
@@ -74,7 +85,7 @@ Result<SynthShot> BuildSynthShot(const SynthOptions& options, const ProgressFn& 
   shot.manifest.lens_serial = options.lens_serial;
 
   shot.schedule.n_polls = n;
-  shot.schedule.interval_s = (1.0 / options.fps) * (1.0 + options.clock_drift_ppm * 1e-6);
+  shot.schedule.interval_s = poll_interval_s;
   shot.schedule.first_frame = options.first_frame;
   shot.schedule.tick0 = uint16_t(UniformInt(clock_rng, 65536));
   shot.schedule.seq0 = uint8_t(UniformInt(clock_rng, 256));
@@ -90,6 +101,7 @@ Result<SynthShot> BuildSynthShot(const SynthOptions& options, const ProgressFn& 
   context.poll_interval_s = shot.schedule.interval_s;
   context.td_s = options.td_s;
   context.lens = shot.lens;
+  context.replay = replay ? &*replay : nullptr;
   ScenarioSetup setup = scenario.build(context, scenario_rng);
   if (!setup.trajectory || setup.focus_mm.size() != size_t(n) || setup.tstop.size() != size_t(n)) {
     throw std::logic_error("synth: scenario '" + scenario.name + "' built an incomplete setup");
@@ -102,10 +114,11 @@ Result<SynthShot> BuildSynthShot(const SynthOptions& options, const ProgressFn& 
   shot.scenario_json = setup.details_json;
   shot.scene = std::move(setup.scene);
   shot.trajectory = std::shared_ptr<const BodyTrajectory>(std::move(setup.trajectory));
+  shot.measured_imu = setup.measured_imu;
 
   Report(progress, "imu", 0.0);
   shot.imu = SimulateImu(*shot.trajectory, shot.schedule, options.imu, shot.k61, imu_rng,
-                         [&](double f) { Report(progress, "imu", f); });
+                         [&](double f) { Report(progress, "imu", f); }, shot.measured_imu.get());
   Report(progress, "imu", 1.0);
 
   shot.frames.resize(size_t(n));
@@ -127,6 +140,13 @@ Result<SynthShot> BuildSynthShot(const SynthOptions& options, const ProgressFn& 
     if (k % 256 == 0) Report(progress, "truth", double(k) / n);
   }
   Report(progress, "truth", 1.0);
+  if (shot.measured_imu) {
+    // A recording's biases: at the first and last frame's exposure.
+    for (int s = 0; s < 2; ++s) {
+      shot.imu.stats[size_t(s)].bias_initial = shot.measured_imu->Bias(s, shot.frames.front().time_s);
+      shot.imu.stats[size_t(s)].bias_final = shot.measured_imu->Bias(s, shot.frames.back().time_s);
+    }
+  }
   if (!shot.scene.points().empty()) {
     Report(progress, "tracks", 0.0);
     shot.tracks = GenerateTracks(shot.scene, shot.frames, options.tracks, track_rng,

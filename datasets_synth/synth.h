@@ -22,6 +22,7 @@
 #include "datasets_synth/imu_sim.h"
 #include "datasets_synth/k61_synth.h"
 #include "datasets_synth/lens_synth.h"
+#include "datasets_synth/replay.h"
 #include "datasets_synth/scenarios.h"
 #include "datasets_synth/tracks.h"
 
@@ -51,6 +52,9 @@ struct SynthOptions {
   std::vector<int> drop_polls;
   // true: the lens keeps a dropped poll's bursts for the next poll.
   bool dropped_bursts_carry_over = false;
+  // Replay scenarios (euroc_replay): the recording and the cut (replay.h).
+  // `frames` (if > 0) overrides the cut's duration.
+  ReplayOptions replay;
 
   // True if every value is usable; *why (if given) names the first problem.
   bool Check(std::string* why = nullptr) const;
@@ -83,6 +87,9 @@ struct SynthShot {
   std::shared_ptr<const BodyTrajectory> trajectory;
   Scene scene;         // the scenario's surfaces and points (scene.h)
   SynthTracks tracks;  // empty when the scene has no points
+  // Replay: the recorded IMU written to kdi.bin (null: simulated). Its biases
+  // at the first and last frame are imu.stats[s].bias_initial / bias_final.
+  std::shared_ptr<const ImuMeasurementSource> measured_imu;
 };
 
 // stage ("imu", "truth", "write") and fraction done in [0, 1].
