@@ -403,7 +403,7 @@ void SamplePathDensity(Scene& scene, int surface, const std::vector<Eigen::Vecto
 // under the lowest position if that is below 0.5 m), ceiling 2 m above the
 // highest; walls, floor and ceiling face inwards. Six boxes (props, 0.5-1.6 m)
 // on the floor at least 1 m (horizontally, plus their half-diagonal) from the
-// path. Points: SamplePathDensity with rho_near 60 / m^2 within 3 m.
+// path. Points: SamplePathDensity with rho_near 40 / m^2 within 3 m (~300 tracks per frame).
 ScenarioSetup BuildEurocReplay(const ScenarioContext& c, Rng& rng) {
   if (!c.replay) throw std::logic_error("euroc_replay: no replay window in the context");
   const ReplayWindow& w = *c.replay;
@@ -437,7 +437,7 @@ ScenarioSetup BuildEurocReplay(const ScenarioContext& c, Rng& rng) {
   room.push_back(scene.AddRectangle("wall_right", 15, V(x1, y1, z0), -V::UnitY(), V::UnitZ(),
                                     y1 - y0, h));
   const double focus0 = 3000.0, f_mm = c.lens.Param(kF, focus0), pitch = 0.0165;
-  const double kRhoNear = 60.0, kDNear = 3.0;
+  const double kRhoNear = 40.0, kDNear = 3.0;
   Rng room_rng = ChildRng(rng);
   for (int s : room) SamplePathDensity(scene, s, path, kRhoNear, kDNear, f_mm, pitch, room_rng);
   Rng prop_rng = ChildRng(rng);
