@@ -31,6 +31,7 @@ struct SynthArgs {
   double noise_px = 0.3;
   double outliers = 0.02;
   double imu_noise_scale = 1.0;
+  bool consumer_bias = false;
   // Replay scenarios.
   std::string replay_dir, imu_replay, trajectory_replay, replay_cut;
   double replay_start = -1, replay_duration = -1;
@@ -102,6 +103,11 @@ void Setup(CLI::App& app) {
                   "walks of the default MEMS class (docs/datasets_synth.md), to test a solve "
                   "whose assumed noise is off (default 1)")
       ->check(CLI::Range(0.01, 100.0));
+  cmd->add_flag("--consumer-turn-on-bias", args->consumer_bias,
+                "draw the accelerometer and gyro turn-on biases at consumer-MEMS level, "
+                "N(0, 0.1^2) m/s^2 and N(0, 0.05^2) rad/s per axis (up to ~0.2 m/s^2 and ~0.1 "
+                "rad/s; the real EuRoC recording has 0.10 m/s^2 and 0.076 rad/s) instead of the "
+                "default 0.02 m/s^2 and 0.002 rad/s (docs/datasets_synth.md)");
   cmd->add_flag("--images", args->images,
                 "also render the plate to images/frame_%06d.png through the exact lens");
   cmd->add_option("--motion-blur", args->motion_blur,
@@ -155,6 +161,7 @@ void Setup(CLI::App& app) {
     options.tracks.noise_px = args->noise_px;
     options.tracks.outlier_fraction = args->outliers;
     options.imu.ScaleNoise(args->imu_noise_scale);
+    if (args->consumer_bias) options.imu.UseConsumerTurnOnBiases();
     const bool replay = pt::synth::FindScenario(args->scenario)->replay;
     const bool replay_flags = !args->replay_dir.empty() || !args->imu_replay.empty() ||
                               !args->trajectory_replay.empty() || !args->replay_cut.empty() ||

@@ -104,6 +104,20 @@ struct ImuSimOptions {
     accel_bias_rw *= k;
     gyro_bias_rw *= k;
   }
+  // Turn-on biases at consumer-MEMS level (`pupiltrack synth
+  // --consumer-turn-on-bias`; default off): N(0, 0.1^2) m/s^2 and
+  // N(0, 0.05^2) rad/s per axis, i.e. up to ~0.2 m/s^2 and ~0.1 rad/s at 2
+  // sigma (issue 13's levels). Source: the real EuRoC V1_02 recording's IMU
+  // (ADIS16448) carries ground-truth biases of 0.076 rad/s (gyro z) and
+  // 0.10 m/s^2 (accel y) (../shared/reference/data/vi/
+  // euroc_V1_02_medium_40s_kimera/gt0/data.csv), 38x and 5x the default
+  // sigmas above; consumer parts are not better than that part.
+  static constexpr double kConsumerAccelBias0Sigma = 0.1;   // m/s^2
+  static constexpr double kConsumerGyroBias0Sigma = 0.05;   // rad/s
+  void UseConsumerTurnOnBiases() {
+    accel_bias0_sigma = kConsumerAccelBias0Sigma;
+    gyro_bias0_sigma = kConsumerGyroBias0Sigma;
+  }
   // Per-sample white-noise sigma = density sqrt(rate).
   double AccelSigma() const;
   double GyroSigma() const;
