@@ -32,6 +32,9 @@ struct SynthArgs {
   double outliers = 0.02;
   double imu_noise_scale = 1.0;
   bool consumer_bias = false;
+  double rest_s = 0;
+  bool bump = false, track_vibration = false, bias_wander = false;
+  double gyro_range = 0;
   // Replay scenarios.
   std::string replay_dir, imu_replay, trajectory_replay, replay_cut;
   double replay_start = -1, replay_duration = -1;
@@ -108,6 +111,26 @@ void Setup(CLI::App& app) {
                 "N(0, 0.1^2) m/s^2 and N(0, 0.05^2) rad/s per axis (up to ~0.2 m/s^2 and ~0.1 "
                 "rad/s; the real EuRoC recording has 0.10 m/s^2 and 0.076 rad/s) instead of the "
                 "default 0.02 m/s^2 and 0.002 rad/s (docs/datasets_synth.md)");
+  cmd->add_option("--rest", args->rest_s,
+                  "camera-motion scenarios: the camera rests S seconds before and after the "
+                  "motion (a take before \"action\" and after \"cut\"), which starts and stops "
+                  "over 0.5 s with minimum-jerk ramps of its rate; adds 2 S + 0.5 s of frames "
+                  "(with --frames: the whole shot); default 0 (no rest)")
+      ->check(CLI::Range(0.0, 600.0));
+  cmd->add_flag("--bump", args->bump,
+                "camera-motion scenarios: a knock on the rig (2 mm, 0.3 deg of pitch, 6 Hz in a "
+                "0.08 s Gaussian window) in the first rest, or at 0.3 s without --rest");
+  cmd->add_flag("--track-vibration", args->track_vibration,
+                "dolly: rail vibration while the dolly moves (height 0.15 + 0.08 mm at 11-29 Hz, "
+                "pitch 0.015 + 0.010 deg at 12-24 Hz)");
+  cmd->add_flag("--imu-bias-wander", args->bias_wander,
+                "slowly wandering, temperature-like biases on top of the random walk: per axis "
+                "0.02 m/s^2 / 0.002 rad/s sinusoids of 60-240 s period (docs/datasets_synth.md)");
+  cmd->add_option("--gyro-range", args->gyro_range,
+                  "gyro full scale, rad/s: the synthetic K61's gyro LSB = RANGE / 32767, so "
+                  "faster rates saturate in int16 (counted in params.json n_clipped); default "
+                  "10.2 (3.1e-4 rad/s per LSB)")
+      ->check(CLI::Range(0.1, 100.0));
   cmd->add_flag("--images", args->images,
                 "also render the plate to images/frame_%06d.png through the exact lens");
   cmd->add_option("--motion-blur", args->motion_blur,
@@ -162,6 +185,11 @@ void Setup(CLI::App& app) {
     options.tracks.outlier_fraction = args->outliers;
     options.imu.ScaleNoise(args->imu_noise_scale);
     if (args->consumer_bias) options.imu.UseConsumerTurnOnBiases();
+    options.rest_s = args->rest_s;
+    options.bump = args->bump;
+    options.track_vibration = args->track_vibration;
+    if (args->bias_wander) options.imu.UseBiasWander();
+    if (args->gyro_range > 0) options.k61.gyro_scale = args->gyro_range / 32767.0;
     const bool replay = pt::synth::FindScenario(args->scenario)->replay;
     const bool replay_flags = !args->replay_dir.empty() || !args->imu_replay.empty() ||
                               !args->trajectory_replay.empty() || !args->replay_cut.empty() ||

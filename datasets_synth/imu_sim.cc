@@ -72,7 +72,9 @@ bool ImuSimOptions::Check() const {
          rate_max_freq_hz >= rate_min_freq_hz && std::isfinite(rate_max_freq_hz) &&
          nonneg(accel_noise_density) && nonneg(gyro_noise_density) && nonneg(accel_bias_rw) &&
          nonneg(gyro_bias_rw) && nonneg(accel_bias0_sigma) && nonneg(gyro_bias0_sigma) &&
-         nonneg(mag_noise_sigma) && nonneg(mag_field_T) && std::isfinite(mag_inclination_deg);
+         nonneg(mag_noise_sigma) && nonneg(mag_field_T) && std::isfinite(mag_inclination_deg) &&
+         nonneg(accel_bias_wander) && nonneg(gyro_bias_wander) && pos(wander_min_period_s) &&
+         wander_max_period_s >= wander_min_period_s && std::isfinite(wander_max_period_s);
 }
 
 double ImuSimOptions::AccelSigma() const {
@@ -110,6 +112,7 @@ ImuSimulation SimulateImu(const BodyTrajectory& trajectory, const PollSchedule& 
   Rng clock_rng[2] = {ChildRng(rng), ChildRng(rng)};
   Rng noise_rng[2] = {ChildRng(rng), ChildRng(rng)};
   Rng mag_rng = ChildRng(rng);
+  Rng wander_rng = ChildRng(rng);  // last: drawn from only when the wander is on
 
   const double T = schedule.interval_s;
   const int n_polls = schedule.n_polls;
@@ -146,6 +149,23 @@ ImuSimulation SimulateImu(const BodyTrajectory& trajectory, const PollSchedule& 
     while (end_time(b1 + 1) <= t_end) ++b1;
     while (end_time(b1) > t_end) --b1;
 
+    const double wander_amp = s == kAccelSensor ? o.accel_bias_wander : o.gyro_bias_wander;
+    if (wander_amp > 0 && !measured) {
+      for (int a = 0; a < 3; ++a) {
+        const double sign = Uniform01(wander_rng) < 0.5 ? -1.0 : 1.0;
+        const double period = Uniform(wander_rng, o.wander_min_period_s, o.wander_max_period_s);
+        sim.wander[size_t(s)].push_back({sign * wander_amp, period, Uniform(wander_rng, 0, 2 * M_PI)});
+      }
+    }
+    // w(t) of the file comment, per axis.
+    auto wander = [&](double t) {
+      Eigen::Vector3d w = Eigen::Vector3d::Zero();
+      for (size_t a = 0; a < sim.wander[size_t(s)].size(); ++a) {
+        const auto& k = sim.wander[size_t(s)][a];
+        w[Eigen::Index(a)] = k[0] * std::sin(2 * M_PI * t / k[1] + k[2]);
+      }
+      return w;
+    };
     const double sigma = noise_density[s] * std::sqrt(o.rate_nominal_hz);
     Eigen::Vector3d bias = Gaussian3(noise_rng[s], bias0[s]);
     SensorSimStats& st = sim.stats[size_t(s)];
@@ -172,8 +192,9 @@ ImuSimulation SimulateImu(const BodyTrajectory& trajectory, const PollSchedule& 
           bias = x.bias;
         } else {
           if (!out.empty()) bias += Gaussian3(noise_rng[s], bias_rw[s] * std::sqrt(x.t - t_prev));
-          x.bias = bias;
-          x.meas = x.ideal + bias + Gaussian3(noise_rng[s], sigma);
+          x.bias = sim.wander[size_t(s)].empty() ? bias : Eigen::Vector3d(bias + wander(x.t));
+          if (out.empty()) st.bias_initial = x.bias;
+          x.meas = x.ideal + x.bias + Gaussian3(noise_rng[s], sigma);
         }
         t_prev = x.t;
         Eigen::Vector3d raw;
@@ -197,7 +218,7 @@ ImuSimulation SimulateImu(const BodyTrajectory& trajectory, const PollSchedule& 
       if (burst.poll >= 0) st.n_delivered += kSamplesPerBurst;
       sim.bursts.push_back(burst);
     }
-    st.bias_final = bias;
+    st.bias_final = out.empty() ? bias : out.back().bias;
   }
   std::stable_sort(sim.bursts.begin(), sim.bursts.end(),
                    [](const SimBurst& a, const SimBurst& b) { return a.t_last < b.t_last; });

@@ -95,6 +95,20 @@ struct ImuSimOptions {
   // Earth field in W: ~48 uT, inclination 66 deg (down), declination random.
   double mag_field_T = 4.8e-5;
   double mag_inclination_deg = 66.0;
+  // Slowly wandering, temperature-like biases (`--imu-bias-wander`; default
+  // off: amplitudes 0). Per sensor and axis, on top of the random walk:
+  //   w(t) = A_k sin(2 pi t / P_k + phi_k),  P_k uniform in [wander_min_period_s,
+  //   wander_max_period_s], phi_k uniform, A_k = amplitude (signed at random),
+  // the drift of a lens warming up by a few degrees over minutes. A choice made
+  // here (amplitudes as the default turn-on sigmas), not a datasheet value.
+  double accel_bias_wander = 0.0;  // m/s^2
+  double gyro_bias_wander = 0.0;   // rad/s
+  double wander_min_period_s = 60.0, wander_max_period_s = 240.0;
+  static constexpr double kWanderAccel = 0.02, kWanderGyro = 0.002;
+  void UseBiasWander() {
+    accel_bias_wander = kWanderAccel;
+    gyro_bias_wander = kWanderGyro;
+  }
   bool Check() const;
   // Multiplies the white-noise densities and the bias random walks by k
   // (`pupiltrack synth --imu-noise-scale K`; turn-on biases unchanged).
@@ -161,6 +175,8 @@ struct SensorSimStats {
 
 struct ImuSimulation {
   std::array<DriftingClock, 2> clocks;            // accel, gyro
+  // Bias wander terms per sensor and axis (empty when off): {A, P, phi}.
+  std::array<std::vector<std::array<double, 3>>, 2> wander;
   std::array<std::vector<SimSample>, 2> samples;  // per sensor, time order
   std::vector<SimBurst> bursts;                   // all bursts, ordered by t_last
   std::vector<SimPoll> polls;

@@ -111,6 +111,18 @@ nlohmann::json ParamsJson(const SynthShot& shot) {
   j["dropped_polls"] = o.drop_polls;
   j["dropped_polls_bursts"] =
       o.dropped_bursts_carry_over ? "delivered by the next kept poll" : "lost";
+  if (!shot.take_json.empty()) j["take"] = nlohmann::json::parse(shot.take_json);
+  if (!shot.imu.wander[0].empty() || !shot.imu.wander[1].empty()) {
+    nlohmann::json w;
+    const char* wn[2] = {"accel", "gyro"};
+    for (int s = 0; s < 2; ++s) {
+      for (const auto& k : shot.imu.wander[size_t(s)]) {
+        w[wn[s]].push_back({{"amplitude", k[0]}, {"period_s", k[1]}, {"phase_rad", k[2]}});
+      }
+    }
+    w["model"] = "bias += amplitude sin(2 pi t / period + phase) per axis (temperature-like)";
+    j["imu_bias_wander"] = w;
+  }
   j["shutter"] =
       "global: time_s is the centre of the exposure; images/ (if rendered) integrate the "
       "interval recorded under images";

@@ -1,7 +1,10 @@
 #include "datasets_synth/synth.h"
 
+#include "core/frames.h"
+
 #include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <optional>
 
 namespace pt::synth {
@@ -26,6 +29,18 @@ bool SynthOptions::Check(std::string* why) const {
   if (std::string w; !tracks.Check(&w)) return fail(w);
   if (std::string w; FindScenario(scenario)->replay && !replay.Check(&w)) return fail(w);
   if (!(lens.S_min_mm > 0 && lens.a_nom_mm > 0)) return fail("lens S_min and a_nom must be > 0");
+  const bool takes = rest_s > 0 || bump || track_vibration;
+  if (takes && (scenario == "cooke_example" || FindScenario(scenario)->replay)) {
+    return fail("rest, bump and track vibration are for the camera-motion scenarios, not '" +
+                scenario + "'");
+  }
+  if (!(rest_s >= 0 && rest_s <= 600)) return fail("rest_s must be in [0, 600] s");
+  if (!(rest_ramp_s >= 0.05 && rest_ramp_s <= 10)) {
+    return fail("rest_ramp_s must be in [0.05, 10] s");
+  }
+  if (track_vibration && scenario != "dolly") {
+    return fail("track vibration is for the dolly scenario");
+  }
   for (int d : drop_polls) {
     if (d <= 0) return fail("drop_polls: poll 0 (time zero) cannot be dropped, nor negative ones");
   }
@@ -42,6 +57,105 @@ double RoundTo(double x, int decimals) {
 
 void Report(const ProgressFn& p, const std::string& stage, double f) {
   if (p) p(stage, f);
+}
+
+// The real-take additions of SynthOptions on a built scenario (see synth.h):
+// rests (RestWarpTrajectory; per-frame focus and T-stop resampled at the
+// motion time s(t_k): frame j of the motion is at s = j / fps, linear
+// between), dolly track vibration, a bump (PerturbedTrajectory). Records the
+// choices in shot->take_json.
+void ApplyTakeOptions(const SynthOptions& o, int n_motion, int n, Rng& rng, ScenarioSetup* setup,
+                      SynthShot* shot) {
+  if (!(o.rest_s > 0 || o.bump || o.track_vibration)) return;
+  nlohmann::json j;
+  std::shared_ptr<const BodyTrajectory> traj = shot->trajectory;
+  std::shared_ptr<const RestWarpTrajectory> warp;
+  if (o.rest_s > 0) {
+    const double T = n_motion / o.fps;
+    warp = std::make_shared<RestWarpTrajectory>(traj, T, o.rest_s, o.rest_ramp_s);
+    traj = warp;
+    auto resample = [&](const std::vector<double>& v) {
+      std::vector<double> out(static_cast<size_t>(n));
+      for (int k = 0; k < n; ++k) {
+        const double x = std::clamp(warp->MotionTime(k / o.fps)[0] * o.fps, 0.0, n_motion - 1.0);
+        const size_t j0 = size_t(std::floor(x)), j1 = std::min(j0 + 1, size_t(n_motion - 1));
+        const double f = x - double(j0);
+        out[size_t(k)] =
+            std::isinf(v[j0]) || std::isinf(v[j1]) ? v[j0] : (1 - f) * v[j0] + f * v[j1];
+      }
+      return out;
+    };
+    setup->focus_mm = resample(setup->focus_mm);
+    setup->tstop = resample(setup->tstop);
+    j["rest"] = {{"rest_s", o.rest_s},
+                 {"ramp_s", o.rest_ramp_s},
+                 {"motion_s", T},
+                 {"motion_frames", n_motion},
+                 {"rests_s", {{0.0, o.rest_s}, {o.rest_s + T + o.rest_ramp_s, warp->total_s()}}},
+                 {"model", "motion time s(t): 0 in the rests, minimum-jerk ramps of its rate"}};
+  }
+  // Pitch axis: the camera's x axis in B.
+  const Eigen::Vector3d pitch_B = R_FP_B().transpose() * R_FP_C() * Eigen::Vector3d::UnitX();
+  if (o.track_vibration) {
+    // Height and pitch: two sinusoids each (11-29 Hz, random phases), scaled
+    // by the motion's rate r(t) = s'(t) (no vibration at rest). A choice made
+    // here (a dolly on rails with joints), not a measurement.
+    const std::array<double, 2> fz{Uniform(rng, 11, 15), Uniform(rng, 23, 29)};
+    const std::array<double, 2> fr{Uniform(rng, 12, 16), Uniform(rng, 19, 24)};
+    const std::array<double, 2> pz{Uniform(rng, 0, 6.3), Uniform(rng, 0, 6.3)};
+    const std::array<double, 2> pr{Uniform(rng, 0, 6.3), Uniform(rng, 0, 6.3)};
+    const std::array<double, 2> az{1.5e-4, 0.8e-4};                          // m
+    const std::array<double, 2> ar{0.015 * M_PI / 180, 0.010 * M_PI / 180};  // rad
+    // r = s', r' = s'', r'' = s''' of the rest warp (1, 0, 0 without rests).
+    auto rate = [warp](double t) {
+      if (!warp) return std::array<double, 3>{1.0, 0.0, 0.0};
+      const std::array<double, 4> m = warp->MotionTime(t);
+      return std::array<double, 3>{m[1], m[2], m[3]};
+    };
+    auto vib = [rate](std::array<double, 2> amp, std::array<double, 2> freq,
+                      std::array<double, 2> phase) {
+      return [=](double t) {
+        ScalarJet s;
+        for (int i = 0; i < 2; ++i) {
+          const double w = 2 * M_PI * freq[size_t(i)], x = w * t + phase[size_t(i)];
+          s.v += amp[size_t(i)] * std::sin(x);
+          s.d1 += amp[size_t(i)] * w * std::cos(x);
+          s.d2 -= amp[size_t(i)] * w * w * std::sin(x);
+        }
+        // (r s)' = r' s + r s', (r s)'' = r'' s + 2 r' s' + r s''.
+        const std::array<double, 3> r = rate(t);
+        ScalarJet out;
+        out.v = r[0] * s.v;
+        out.d1 = r[1] * s.v + r[0] * s.d1;
+        out.d2 = r[2] * s.v + 2 * r[1] * s.d1 + r[0] * s.d2;
+        return out;
+      };
+    };
+    traj = std::make_shared<PerturbedTrajectory>(traj, pitch_B, vib(ar, fr, pr),
+                                                 Eigen::Vector3d::UnitZ(), vib(az, fz, pz));
+    j["track_vibration"] = {{"height_m", az},   {"height_hz", fz}, {"height_phase_rad", pz},
+                            {"pitch_rad", ar},  {"pitch_hz", fr},  {"pitch_phase_rad", pr},
+                            {"pitch_axis", "camera x"},
+                            {"note", "scaled by the motion's rate (none at rest)"}};
+  }
+  if (o.bump) {
+    // A knock: 6 Hz in a Gaussian window of 0.08 s; 2 mm along (1, 0, 1) / sqrt(2)
+    // in W and 0.3 deg of pitch. A choice made here, not a measurement.
+    const double t0 = o.rest_s > 0 ? 0.5 * o.rest_s : 0.3, w = 0.08, f = 6.0;
+    const double a_p = 0.002, a_r = 0.3 * M_PI / 180;
+    traj = std::make_shared<PerturbedTrajectory>(
+        traj, pitch_B, [=](double t) { return GaussianBurst(t, a_r, t0, w, f); },
+        Eigen::Vector3d(1, 0, 1), [=](double t) { return GaussianBurst(t, a_p, t0, w, f); });
+    j["bump"] = {{"t0_s", t0},
+                 {"width_s", w},
+                 {"freq_hz", f},
+                 {"position_m", a_p},
+                 {"direction_W", {M_SQRT1_2, 0, M_SQRT1_2}},
+                 {"pitch_rad", a_r},
+                 {"model", "A exp(-((t - t0) / w)^2) sin(2 pi f (t - t0))"}};
+  }
+  shot->trajectory = traj;
+  shot->take_json = j.dump();
 }
 
 }  // namespace
@@ -65,8 +179,21 @@ Result<SynthShot> BuildSynthShot(const SynthOptions& options, const ProgressFn& 
     shot.options.frames = replay->n_frames;
   } else if (shot.options.frames == 0) {
     shot.options.frames = std::max(1, int(std::lround(scenario.default_duration_s * options.fps)));
+    if (options.rest_s > 0) {
+      shot.options.frames +=
+          int(std::lround((2 * options.rest_s + options.rest_ramp_s) * options.fps));
+    }
   }
   const int n = shot.options.frames;
+  // With rests, the scenario builds the motion alone, on n_motion frames.
+  int n_motion = n;
+  if (options.rest_s > 0) {
+    n_motion = n - int(std::lround((2 * options.rest_s + options.rest_ramp_s) * options.fps));
+    if (n_motion < int(std::ceil(options.rest_ramp_s * options.fps)) + 1) {
+      return R::Fail("synth: " + std::to_string(n) + " frames leave no motion between rests of " +
+                     std::to_string(options.rest_s) + " s");
+    }
+  }
 
   // Root generator and its children, in a fixed order.
   Rng root(options.seed);
@@ -75,6 +202,7 @@ Result<SynthShot> BuildSynthShot(const SynthOptions& options, const ProgressFn& 
   Rng scenario_rng = ChildRng(root);
   Rng imu_rng = ChildRng(root);
   Rng track_rng = ChildRng(root);
+  Rng take_rng = ChildRng(root);  // last: the real-take additions (off by default)
 
   shot.manifest.fps = options.fps;
   shot.manifest.width = options.width;
@@ -96,14 +224,15 @@ Result<SynthShot> BuildSynthShot(const SynthOptions& options, const ProgressFn& 
   shot.lens = options.lens.RoundedToFloat32();
 
   ScenarioContext context;
-  context.n_frames = n;
+  context.n_frames = n_motion;
   context.fps = options.fps;
   context.poll_interval_s = shot.schedule.interval_s;
   context.td_s = options.td_s;
   context.lens = shot.lens;
   context.replay = replay ? &*replay : nullptr;
   ScenarioSetup setup = scenario.build(context, scenario_rng);
-  if (!setup.trajectory || setup.focus_mm.size() != size_t(n) || setup.tstop.size() != size_t(n)) {
+  if (!setup.trajectory || setup.focus_mm.size() != size_t(n_motion) ||
+      setup.tstop.size() != size_t(n_motion)) {
     throw std::logic_error("synth: scenario '" + scenario.name + "' built an incomplete setup");
   }
   if (setup.lens) {
@@ -114,6 +243,7 @@ Result<SynthShot> BuildSynthShot(const SynthOptions& options, const ProgressFn& 
   shot.scenario_json = setup.details_json;
   shot.scene = std::move(setup.scene);
   shot.trajectory = std::shared_ptr<const BodyTrajectory>(std::move(setup.trajectory));
+  ApplyTakeOptions(options, n_motion, n, take_rng, &setup, &shot);
   shot.measured_imu = setup.measured_imu;
 
   Report(progress, "imu", 0.0);

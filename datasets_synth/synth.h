@@ -55,6 +55,19 @@ struct SynthOptions {
   // Replay scenarios (euroc_replay): the recording and the cut (replay.h).
   // `frames` (if > 0) overrides the cut's duration.
   ReplayOptions replay;
+  // Real-take additions (issue 13), all off by default, for the camera-motion
+  // scenarios (not cooke_example, not replays); docs/datasets_synth.md "Takes".
+  // rest_s > 0: the camera rests rest_s before and after the motion, which
+  // starts and stops over rest_ramp_s (RestWarpTrajectory); `frames` (if > 0)
+  // is then the whole shot, rests included.
+  double rest_s = 0.0;
+  double rest_ramp_s = 0.5;
+  // A knock on the rig (GaussianBurst on position and rotation) in the first
+  // rest (at rest_s / 2), or at 0.3 s without a rest.
+  bool bump = false;
+  // Dolly track vibration (dolly only): small 11-29 Hz oscillations in height
+  // and pitch while the dolly moves.
+  bool track_vibration = false;
 
   // True if every value is usable; *why (if given) names the first problem.
   bool Check(std::string* why = nullptr) const;
@@ -90,6 +103,8 @@ struct SynthShot {
   // Replay: the recorded IMU written to kdi.bin (null: simulated). Its biases
   // at the first and last frame are imu.stats[s].bias_initial / bias_final.
   std::shared_ptr<const ImuMeasurementSource> measured_imu;
+  // The real-take additions chosen (a JSON object; empty when none).
+  std::string take_json;
 };
 
 // stage ("imu", "truth", "write") and fraction done in [0, 1].

@@ -96,6 +96,86 @@ BodyState ParametricTrajectory::At(double t) const {
   return s;
 }
 
+RestWarpTrajectory::RestWarpTrajectory(std::shared_ptr<const BodyTrajectory> motion,
+                                       double motion_s, double rest_s, double ramp_s)
+    : motion_(std::move(motion)), motion_s_(motion_s), rest_s_(rest_s), ramp_s_(ramp_s) {
+  if (!motion_ || !(ramp_s > 0) || !(motion_s >= ramp_s) || !(rest_s >= 0) ||
+      !std::isfinite(motion_s + rest_s + ramp_s)) {
+    throw std::invalid_argument("RestWarpTrajectory: need motion_s >= ramp_s > 0, rest_s >= 0");
+  }
+}
+
+std::array<double, 4> RestWarpTrajectory::MotionTime(double t) const {
+  const double R = rest_s_, D = ramp_s_, T = motion_s_;
+  if (t <= R) return {0.0, 0.0, 0.0, 0.0};
+  if (t < R + D) {
+    const double u = (t - R) / D;
+    const std::array<double, 3> m = MinimumJerkStep(u);
+    return {D * MinimumJerkStepIntegral(u), m[0], m[1] / D, m[2] / (D * D)};
+  }
+  if (t <= R + T) return {D / 2 + (t - R - D), 1.0, 0.0, 0.0};
+  if (t < R + T + D) {
+    const double u = (t - R - T) / D;
+    const std::array<double, 3> m = MinimumJerkStep(u);
+    return {T - D / 2 + D * (u - MinimumJerkStepIntegral(u)), 1.0 - m[0], -m[1] / D,
+            -m[2] / (D * D)};
+  }
+  return {T, 0.0, 0.0, 0.0};
+}
+
+BodyState RestWarpTrajectory::At(double t) const {
+  const std::array<double, 4> s = MotionTime(t);
+  BodyState b = motion_->At(s[0]);
+  const double r = s[1], rd = s[2];
+  b.t = t;
+  b.a_W = b.a_W * (r * r) + b.v_W * rd;
+  b.v_W *= r;
+  b.alpha_B = b.alpha_B * (r * r) + b.omega_B * rd;
+  b.omega_B *= r;
+  return b;
+}
+
+PerturbedTrajectory::PerturbedTrajectory(std::shared_ptr<const BodyTrajectory> base,
+                                         const Eigen::Vector3d& axis_B, Profile beta_rad,
+                                         const Eigen::Vector3d& dir_W, Profile gamma_m)
+    : base_(std::move(base)),
+      axis_B_(axis_B.normalized()),
+      dir_W_(dir_W.normalized()),
+      beta_(std::move(beta_rad)),
+      gamma_(std::move(gamma_m)) {
+  if (!base_ || !beta_ || !gamma_ || !(axis_B.norm() > 0) || !(dir_W.norm() > 0)) {
+    throw std::invalid_argument("PerturbedTrajectory: need a base, profiles and non-zero axes");
+  }
+}
+
+BodyState PerturbedTrajectory::At(double t) const {
+  BodyState b = base_->At(t);
+  const ScalarJet be = beta_(t), ga = gamma_(t);
+  const SO3d E = SO3d::exp(axis_B_ * be.v);
+  const Eigen::Matrix3d Et = E.matrix().transpose();
+  const Eigen::Vector3d w0 = Et * b.omega_B, ub = axis_B_ * be.d1;
+  b.alpha_B = Et * b.alpha_B - ub.cross(w0) + axis_B_ * be.d2;
+  b.omega_B = w0 + ub;
+  b.R_W_B = b.R_W_B * E;
+  b.p_W_B += dir_W_ * ga.v;
+  b.v_W += dir_W_ * ga.d1;
+  b.a_W += dir_W_ * ga.d2;
+  return b;
+}
+
+ScalarJet GaussianBurst(double t, double A, double t0, double w, double f) {
+  // g = exp(-x^2), x = (t - t0) / w: g' = -2 x g / w, g'' = (4 x^2 - 2) g / w^2;
+  // s = sin(W (t - t0)), W = 2 pi f: s' = W cos, s'' = -W^2 s.
+  const double x = (t - t0) / w, g = std::exp(-x * x);
+  const double g1 = -2 * x * g / w, g2 = (4 * x * x - 2) * g / (w * w);
+  const double W = 2 * M_PI * f, sn = std::sin(W * (t - t0)), cs = std::cos(W * (t - t0));
+  ScalarJet j;
+  j.v = A * g * sn;
+  j.d1 = A * (g1 * sn + g * W * cs);
+  j.d2 = A * (g2 * sn + 2 * g1 * W * cs - g * W * W * sn);
+  return j;
+}
+
 IdealImu IdealImuAt(const BodyState& s) {
   IdealImu m;
   m.gyro = s.omega_B;

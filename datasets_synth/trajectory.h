@@ -24,6 +24,8 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <functional>
+#include <memory>
 #include <vector>
 
 #include "core/frames.h"
@@ -131,6 +133,76 @@ class ParametricTrajectory : public BodyTrajectory {
   std::array<ScalarProfile, 3> p_W_B_;
   Eigen::Vector3d pivot_B_ = Eigen::Vector3d::Zero();
 };
+
+// ---------------------------------------------------------------------------
+// Real-take additions to a trajectory (issue 13), off unless asked for
+// (pupiltrack synth --rest, --bump, --track-vibration).
+
+// Integral of the minimum-jerk step from 0 to u:
+//   I(u) = int_0^u (10 x^3 - 15 x^4 + 6 x^5) dx = 2.5 u^4 - 3 u^5 + u^6,
+// I(1) = 1/2; clamped (0 before 0, I(1) + (u - 1) after 1 is NOT applied:
+// callers use u in [0, 1]).
+template <class T>
+T MinimumJerkStepIntegral(const T& u) {
+  const T u2 = u * u, u4 = u2 * u2;
+  return u4 * (T(2.5) - T(3) * u + u2);
+}
+
+// Rests before and after a motion (a take: the camera still before
+// "action" and after "cut"). The motion's own time s runs at rate s'(t):
+//   t in [0, R]:              s = 0 (at rest in the motion's first pose)
+//   t in [R, R + D], u = (t - R) / D:          s = D I(u), s' = m(u)
+//   t in [R + D, R + T]:      s = D / 2 + (t - R - D), s' = 1
+//   t in [R + T, R + T + D], u = (t - R - T) / D:  s = T - D / 2 + D (u - I(u)), s' = 1 - m(u)
+//   t >= R + T + D:           s = T (at rest in the motion's last pose)
+// with m the minimum-jerk step (MinimumJerkStep) and I its integral, so the
+// motion starts and stops with continuous velocity and acceleration; the
+// motion time T is kept whole (the ramps gain D / 2 each); total duration
+// T + D + 2 R. Exact derivatives by the chain rule:
+//   p = p0(s), v = v0(s) s', a = a0(s) s'^2 + v0(s) s'',
+//   R = R0(s), omega = omega0(s) s', alpha = alpha0(s) s'^2 + omega0(s) s''.
+class RestWarpTrajectory : public BodyTrajectory {
+ public:
+  // motion_s >= ramp_s > 0, rest_s >= 0 (throws std::invalid_argument).
+  RestWarpTrajectory(std::shared_ptr<const BodyTrajectory> motion, double motion_s, double rest_s,
+                     double ramp_s);
+  BodyState At(double t) const override;
+  // s(t) and its first three derivatives (the third: +-m''(u) / D^2 in the
+  // ramps, 0 elsewhere).
+  std::array<double, 4> MotionTime(double t) const;
+  double total_s() const { return motion_s_ + ramp_s_ + 2 * rest_s_; }
+
+ private:
+  std::shared_ptr<const BodyTrajectory> motion_;
+  double motion_s_, rest_s_, ramp_s_;
+};
+
+// A perturbation of a trajectory by a small body-fixed rotation and a world
+// translation, both scalar profiles of time beta(t), gamma(t) (with exact
+// derivatives, ScalarJet):
+//   R = R_0 Exp(u_B beta),  p = p_0 + d_W gamma,
+//   omega = E^T omega_0 + u beta',  E = Exp(u beta),
+//   alpha = E^T alpha_0 - (u beta') x (E^T omega_0) + u beta'',
+//   v = v_0 + d_W gamma',  a = a_0 + d_W gamma''
+// (from R^T R' = E^T hat(omega_0) E + E^T E' = hat(E^T omega_0 + u beta')).
+// Several perturbations: one wrapper each.
+class PerturbedTrajectory : public BodyTrajectory {
+ public:
+  using Profile = std::function<ScalarJet(double)>;
+  PerturbedTrajectory(std::shared_ptr<const BodyTrajectory> base, const Eigen::Vector3d& axis_B,
+                      Profile beta_rad, const Eigen::Vector3d& dir_W, Profile gamma_m);
+  BodyState At(double t) const override;
+
+ private:
+  std::shared_ptr<const BodyTrajectory> base_;
+  Eigen::Vector3d axis_B_, dir_W_;
+  Profile beta_, gamma_;
+};
+
+// A bump (a knock on the rig): a Gaussian-windowed sinusoid
+//   b(t) = A exp(-((t - t0) / w)^2) sin(2 pi f (t - t0)),
+// smooth everywhere (no step in any derivative), negligible beyond 3 w.
+ScalarJet GaussianBurst(double t, double amplitude, double t0, double width_s, double freq_hz);
 
 // Specific force in B (seed section 2.1: what the accelerometer measures,
 // acceleration minus gravity): f_B = R_W_B^T (a_W - g), m/s^2, with
