@@ -172,8 +172,8 @@ nlohmann::json ParamsJson(const SynthShot& shot) {
                 {"field_world_T", Vec(shot.imu.mag_field_W)},
                 {"sigma", o.imu.mag_noise_sigma},
                 {"n_clipped", shot.imu.mag_clipped}};
-  imu["source"] = shot.measured_imu ? "recording (scenario_details: files, resampling)"
-                                     : "simulated (ideal + bias + white noise)";
+  // Only replays say so (simulated shots' params.json stay as they were).
+  if (shot.measured_imu) imu["source"] = "recording (scenario_details: files, resampling)";
   j["imu"] = imu;
   j["k61"] = {{"acc", Rows<4>(shot.k61.acc)},
               {"gyro", Rows<7>(shot.k61.gyro)},
