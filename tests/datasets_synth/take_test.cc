@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "datasets_synth/synth.h"
 #include "imu/decode.h"
@@ -205,6 +207,43 @@ TEST(Takes, BiasWanderFollowsItsTerms) {
     // It moves: over 4 s a 60-240 s sinusoid of amplitude A changes by up to ~A/3.
     EXPECT_GT((x.back().bias - x.front().bias).norm(), 1e-4 * (k == 0 ? 10 : 1));
   }
+}
+
+}  // namespace
+}  // namespace pt::synth
+
+namespace pt::synth {
+namespace {
+
+// Every option at once on a dolly shot: the independent checker accepts it,
+// our decoder reads it, params.json records the choices.
+TEST(Takes, AllOptionsPassTheChecker) {
+  SynthOptions o = Opt("dolly", 1.5, true, true);
+  o.imu.UseBiasWander();
+  o.imu.UseConsumerTurnOnBiases();
+  o.k61.gyro_scale = 2.0 / 32767.0;
+  const SynthShot s = Build(o);
+  const std::string dir = (fs::path(PT_BINARY_DIR) / "synth_test_tmp" / "take_all").string();
+  fs::remove_all(dir);
+  ASSERT_TRUE(WriteSynthShot(dir, s).ok());
+  std::string out;
+  FILE* f = popen(("python3 " + std::string(PT_SHARED_DIR) + "/tools/check_shot.py " + dir + " 2>&1").c_str(), "r");
+  ASSERT_NE(f, nullptr);
+  char buf[512];
+  while (fgets(buf, sizeof(buf), f)) out += buf;
+  const int st = pclose(f);
+  EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << out;
+  EXPECT_NE(out.find(" 0 problem(s)"), std::string::npos) << out;
+  auto dec = DecodeShotImu(dir);
+  ASSERT_TRUE(dec.ok()) << dec.error();
+  EXPECT_EQ(dec->polls.size(), s.frames.size());
+  EXPECT_EQ(s.frames.size(), 96u + 84u);  // + (2 x 1.5 + 0.5) s x 24
+  std::ifstream pj(dir + "/truth/params.json");
+  const nlohmann::json p = nlohmann::json::parse(pj);
+  EXPECT_EQ(p["take"]["rest"]["rest_s"].get<double>(), 1.5);
+  EXPECT_TRUE(p["take"].contains("bump") && p["take"].contains("track_vibration"));
+  EXPECT_EQ(p["imu_bias_wander"]["gyro"].size(), 3u);
+  EXPECT_EQ(p["imu"]["gyro"]["bias0_sigma"].get<double>(), ImuSimOptions::kConsumerGyroBias0Sigma);
 }
 
 }  // namespace
