@@ -198,6 +198,10 @@ void Setup(CLI::App& app) {
       pt::cli::Fail("synth", "--replay-* / --imu-replay / --trajectory-replay need a replay "
                     "scenario (euroc_replay), not '" + args->scenario + "'", 2);
     }
+    if (replay && (args->imu_noise_scale != 1.0 || args->consumer_bias || args->bias_wander)) {
+      pt::cli::Fail("synth", "--imu-noise-scale, --consumer-turn-on-bias and --imu-bias-wander "
+                    "do not apply to a replay: its IMU is the recording's", 2);
+    }
     if (replay) {
       pt::synth::ReplayOptions& r = options.replay;
       if (!args->replay_dir.empty()) {
