@@ -1,11 +1,13 @@
 // pupiltrack synth --scenario NAME -o DIR: write a synthetic shot with known truth.
 #include <chrono>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "cli/command.h"
+#include "core/csv.h"
 #include "datasets_synth/render.h"
 #include "datasets_synth/synth.h"
 
@@ -29,12 +31,29 @@ struct SynthArgs {
   double noise_px = 0.3;
   double outliers = 0.02;
   double imu_noise_scale = 1.0;
+  bool consumer_bias = false;
+  double rest_s = 0;
+  bool bump = false, track_vibration = false, bias_wander = false;
+  double gyro_range = 0;
+  // Replay scenarios.
+  std::string replay_dir, imu_replay, trajectory_replay, replay_cut;
+  double replay_start = -1, replay_duration = -1;
 };
 
+// Simulated scenarios under "Scenarios:" (scripts/scenario_table.py reads
+// that list), replays of real recordings under a heading of their own.
 std::string ScenarioList() {
-  std::string s;
+  std::string s = "Scenarios:\n", r;
   for (const auto& sc : pt::synth::Scenarios()) {
-    s += "  " + sc.name + ": " + sc.summary + "\n";
+    (sc.replay ? r : s) += "  " + sc.name + ": " + sc.summary + "\n";
+  }
+  if (!r.empty()) {
+    s += "Replays of real recordings (--replay-*):\n" + r + "Replay cuts:\n";
+    for (const auto& c : pt::synth::ReplayCuts()) {
+      s += "  " + c.name + ": start " + pt::FormatDouble(c.start_s) + " s, " +
+           (c.duration_s > 0 ? pt::FormatDouble(c.duration_s) + " s" : std::string("all")) +
+           ": " + c.summary + "\n";
+    }
   }
   return s;
 }
@@ -49,8 +68,7 @@ void Setup(CLI::App& app) {
       "lens_k61.bin (a synthetic K61 calibration the raw values invert), lens_distortion.bin,\n"
       "lens_shading.bin, frames.csv, shot.json, and truth/ (body.csv, camera.csv,\n"
       "points.csv, imu_truth.csv, params.json with every value chosen). The same seed gives\n"
-      "the same bytes. Models and defaults: docs/datasets_synth.md.\n"
-      "Scenarios:\n" +
+      "the same bytes. Models and defaults: docs/datasets_synth.md.\n" +
           ScenarioList());
   std::vector<std::string> names;
   for (const auto& sc : pt::synth::Scenarios()) names.push_back(sc.name);
@@ -88,6 +106,31 @@ void Setup(CLI::App& app) {
                   "walks of the default MEMS class (docs/datasets_synth.md), to test a solve "
                   "whose assumed noise is off (default 1)")
       ->check(CLI::Range(0.01, 100.0));
+  cmd->add_flag("--consumer-turn-on-bias", args->consumer_bias,
+                "draw the accelerometer and gyro turn-on biases at consumer-MEMS level, "
+                "N(0, 0.1^2) m/s^2 and N(0, 0.05^2) rad/s per axis (up to ~0.2 m/s^2 and ~0.1 "
+                "rad/s; the real EuRoC recording has 0.10 m/s^2 and 0.076 rad/s) instead of the "
+                "default 0.02 m/s^2 and 0.002 rad/s (docs/datasets_synth.md)");
+  cmd->add_option("--rest", args->rest_s,
+                  "camera-motion scenarios: the camera rests S seconds before and after the "
+                  "motion (a take before \"action\" and after \"cut\"), which starts and stops "
+                  "over 0.5 s with minimum-jerk ramps of its rate; adds 2 S + 0.5 s of frames "
+                  "(with --frames: the whole shot); default 0 (no rest)")
+      ->check(CLI::Range(0.0, 600.0));
+  cmd->add_flag("--bump", args->bump,
+                "camera-motion scenarios: a knock on the rig (2 mm, 0.3 deg of pitch, 6 Hz in a "
+                "0.08 s Gaussian window) in the first rest, or at 0.3 s without --rest");
+  cmd->add_flag("--track-vibration", args->track_vibration,
+                "dolly: rail vibration while the dolly moves (height 0.15 + 0.08 mm at 11-29 Hz, "
+                "pitch 0.015 + 0.010 deg at 12-24 Hz)");
+  cmd->add_flag("--imu-bias-wander", args->bias_wander,
+                "slowly wandering, temperature-like biases on top of the random walk: per axis "
+                "0.02 m/s^2 / 0.002 rad/s sinusoids of 60-240 s period (docs/datasets_synth.md)");
+  cmd->add_option("--gyro-range", args->gyro_range,
+                  "gyro full scale, rad/s: the synthetic K61's gyro LSB = RANGE / 32767, so "
+                  "faster rates saturate in int16 (counted in params.json n_clipped); default "
+                  "10.2 (3.1e-4 rad/s per LSB)")
+      ->check(CLI::Range(0.1, 100.0));
   cmd->add_flag("--images", args->images,
                 "also render the plate to images/frame_%06d.png through the exact lens");
   cmd->add_option("--motion-blur", args->motion_blur,
@@ -106,6 +149,27 @@ void Setup(CLI::App& app) {
                   "1 on axis reads 80% of full scale (brighter stops clip); 0 (default): "
                   "exposure compensated for the iris, only vignetting follows the T-stop")
       ->check(CLI::Range(0.0, 1000.0));
+  cmd->add_option("--replay-dir", args->replay_dir,
+                  "replay scenarios: an EuRoC-format folder (mav0/) holding imu0/data.csv and "
+                  "gt0/data.csv (or state_groundtruth_estimate0/data.csv); default: "
+                  "the shared EuRoC V1_02 recording (" + pt::synth::DefaultReplayDir() + ")");
+  cmd->add_option("--imu-replay", args->imu_replay,
+                  "replay scenarios: the recorded IMU, EuRoC imu0/data.csv format (t [ns], gyro "
+                  "xyz rad/s, accel xyz m/s^2, 200 Hz in EuRoC); overrides --replay-dir's");
+  cmd->add_option("--trajectory-replay", args->trajectory_replay,
+                  "replay scenarios: the ground truth, EuRoC state_groundtruth_estimate0 format "
+                  "(t [ns], p xyz, q wxyz world<-IMU, v xyz, b_w xyz, b_a xyz); the body frame "
+                  "B is the recording's IMU frame; overrides --replay-dir's");
+  cmd->add_option("--replay-cut", args->replay_cut,
+                  "replay scenarios: which part of the recording (list above; default full)");
+  cmd->add_option("--replay-start", args->replay_start,
+                  "replay scenarios: start of the shot, seconds after the first instant where "
+                  "IMU and ground truth both exist plus a 0.15 s lead-in (default: the cut's)")
+      ->check(CLI::Range(0.0, 1e6));
+  cmd->add_option("--replay-duration", args->replay_duration,
+                  "replay scenarios: length of the shot, seconds (default: the cut's; --frames "
+                  "overrides it)")
+      ->check(CLI::Range(1e-3, 1e6));
   cmd->add_flag("-q,--quiet", args->quiet, "no progress or summary output");
   cmd->callback([args]() {
     pt::synth::SynthOptions options;
@@ -120,6 +184,38 @@ void Setup(CLI::App& app) {
     options.tracks.noise_px = args->noise_px;
     options.tracks.outlier_fraction = args->outliers;
     options.imu.ScaleNoise(args->imu_noise_scale);
+    if (args->consumer_bias) options.imu.UseConsumerTurnOnBiases();
+    options.rest_s = args->rest_s;
+    options.bump = args->bump;
+    options.track_vibration = args->track_vibration;
+    if (args->bias_wander) options.imu.UseBiasWander();
+    if (args->gyro_range > 0) options.k61.gyro_scale = args->gyro_range / 32767.0;
+    const bool replay = pt::synth::FindScenario(args->scenario)->replay;
+    const bool replay_flags = !args->replay_dir.empty() || !args->imu_replay.empty() ||
+                              !args->trajectory_replay.empty() || !args->replay_cut.empty() ||
+                              args->replay_start >= 0 || args->replay_duration > 0;
+    if (replay_flags && !replay) {
+      pt::cli::Fail("synth", "--replay-* / --imu-replay / --trajectory-replay need a replay "
+                    "scenario (euroc_replay), not '" + args->scenario + "'", 2);
+    }
+    if (replay && (args->imu_noise_scale != 1.0 || args->consumer_bias || args->bias_wander)) {
+      pt::cli::Fail("synth", "--imu-noise-scale, --consumer-turn-on-bias and --imu-bias-wander "
+                    "do not apply to a replay: its IMU is the recording's", 2);
+    }
+    if (replay) {
+      pt::synth::ReplayOptions& r = options.replay;
+      if (!args->replay_dir.empty()) {
+        const std::string gt = args->replay_dir + "/gt0/data.csv";
+        const std::string est = args->replay_dir + "/state_groundtruth_estimate0/data.csv";
+        r.imu_csv = args->replay_dir + "/imu0/data.csv";
+        r.gt_csv = std::filesystem::exists(gt) || !std::filesystem::exists(est) ? gt : est;
+      }
+      if (!args->imu_replay.empty()) r.imu_csv = args->imu_replay;
+      if (!args->trajectory_replay.empty()) r.gt_csv = args->trajectory_replay;
+      if (!args->replay_cut.empty()) r.cut = args->replay_cut;
+      r.start_s = args->replay_start;
+      r.duration_s = args->replay_duration;
+    }
     std::string why;
     if (!options.Check(&why)) pt::cli::Fail("synth", why, 2);
 

@@ -95,6 +95,20 @@ struct ImuSimOptions {
   // Earth field in W: ~48 uT, inclination 66 deg (down), declination random.
   double mag_field_T = 4.8e-5;
   double mag_inclination_deg = 66.0;
+  // Slowly wandering, temperature-like biases (`--imu-bias-wander`; default
+  // off: amplitudes 0). Per sensor and axis, on top of the random walk:
+  //   w(t) = A_k sin(2 pi t / P_k + phi_k),  P_k uniform in [wander_min_period_s,
+  //   wander_max_period_s], phi_k uniform, A_k = amplitude (signed at random),
+  // the drift of a lens warming up by a few degrees over minutes. A choice made
+  // here (amplitudes as the default turn-on sigmas), not a datasheet value.
+  double accel_bias_wander = 0.0;  // m/s^2
+  double gyro_bias_wander = 0.0;   // rad/s
+  double wander_min_period_s = 60.0, wander_max_period_s = 240.0;
+  static constexpr double kWanderAccel = 0.02, kWanderGyro = 0.002;
+  void UseBiasWander() {
+    accel_bias_wander = kWanderAccel;
+    gyro_bias_wander = kWanderGyro;
+  }
   bool Check() const;
   // Multiplies the white-noise densities and the bias random walks by k
   // (`pupiltrack synth --imu-noise-scale K`; turn-on biases unchanged).
@@ -103,6 +117,20 @@ struct ImuSimOptions {
     gyro_noise_density *= k;
     accel_bias_rw *= k;
     gyro_bias_rw *= k;
+  }
+  // Turn-on biases at consumer-MEMS level (`pupiltrack synth
+  // --consumer-turn-on-bias`; default off): N(0, 0.1^2) m/s^2 and
+  // N(0, 0.05^2) rad/s per axis, i.e. up to ~0.2 m/s^2 and ~0.1 rad/s at 2
+  // sigma (issue 13's levels). Source: the real EuRoC V1_02 recording's IMU
+  // (ADIS16448) carries ground-truth biases of 0.076 rad/s (gyro z) and
+  // 0.10 m/s^2 (accel y) (../shared/reference/data/vi/
+  // euroc_V1_02_medium_40s_kimera/gt0/data.csv), 38x and 5x the default
+  // sigmas above; consumer parts are not better than that part.
+  static constexpr double kConsumerAccelBias0Sigma = 0.1;   // m/s^2
+  static constexpr double kConsumerGyroBias0Sigma = 0.05;   // rad/s
+  void UseConsumerTurnOnBiases() {
+    accel_bias0_sigma = kConsumerAccelBias0Sigma;
+    gyro_bias0_sigma = kConsumerGyroBias0Sigma;
   }
   // Per-sample white-noise sigma = density sqrt(rate).
   double AccelSigma() const;
@@ -147,12 +175,30 @@ struct SensorSimStats {
 
 struct ImuSimulation {
   std::array<DriftingClock, 2> clocks;            // accel, gyro
+  // Bias wander terms per sensor and axis (empty when off): {A, P, phi}.
+  std::array<std::vector<std::array<double, 3>>, 2> wander;
   std::array<std::vector<SimSample>, 2> samples;  // per sensor, time order
   std::vector<SimBurst> bursts;                   // all bursts, ordered by t_last
   std::vector<SimPoll> polls;
   std::array<SensorSimStats, 2> stats;
   int mag_clipped = 0;
   Eigen::Vector3d mag_field_W = Eigen::Vector3d::Zero();
+};
+
+// Measured samples taken from elsewhere instead of simulated: a real
+// recording resampled onto the lens's clocks (replay.h). With a source,
+// SimulateImu sets, per sample n of sensor s at its true time t_n,
+//   meas = Measured(s, t_n)   (written to kdi.bin through the K61 inverse),
+//   bias = Bias(s, t_n)       (what the source knows of the bias in meas),
+//   ideal = IdealImuAt(trajectory) as without a source,
+// and adds no noise and no bias of its own (the clocks and the magnetometer
+// draw from their own child generators, so they are those of the same seed
+// without a source). Units as SimSample: m/s^2 (accel), rad/s (gyro), in B.
+class ImuMeasurementSource {
+ public:
+  virtual ~ImuMeasurementSource() = default;
+  virtual Eigen::Vector3d Measured(int sensor, double t) const = 0;
+  virtual Eigen::Vector3d Bias(int sensor, double t) const = 0;
 };
 
 // The shot's poll schedule.
@@ -176,8 +222,12 @@ uint16_t TimeToTicks(double t, uint16_t tick0);
 // options.Check() and n_polls >= 1. Gyro inversion failure throws
 // std::runtime_error (it cannot happen for finite rates).
 // `progress` (optional) receives the fraction done, every few thousand samples.
+// `measured` (optional): the measurements come from it (ImuMeasurementSource)
+// instead of ideal + bias + noise; bias_initial / bias_final are its biases at
+// the first and last sample.
 ImuSimulation SimulateImu(const BodyTrajectory& trajectory, const PollSchedule& schedule,
                           const ImuSimOptions& options, const SynthK61& k61, Rng& rng,
-                          const std::function<void(double)>& progress = {});
+                          const std::function<void(double)>& progress = {},
+                          const ImuMeasurementSource* measured = nullptr);
 
 }  // namespace pt::synth

@@ -111,6 +111,18 @@ nlohmann::json ParamsJson(const SynthShot& shot) {
   j["dropped_polls"] = o.drop_polls;
   j["dropped_polls_bursts"] =
       o.dropped_bursts_carry_over ? "delivered by the next kept poll" : "lost";
+  if (!shot.take_json.empty()) j["take"] = nlohmann::json::parse(shot.take_json);
+  if (!shot.imu.wander[0].empty() || !shot.imu.wander[1].empty()) {
+    nlohmann::json w;
+    const char* wn[2] = {"accel", "gyro"};
+    for (int s = 0; s < 2; ++s) {
+      for (const auto& k : shot.imu.wander[size_t(s)]) {
+        w[wn[s]].push_back({{"amplitude", k[0]}, {"period_s", k[1]}, {"phase_rad", k[2]}});
+      }
+    }
+    w["model"] = "bias += amplitude sin(2 pi t / period + phase) per axis (temperature-like)";
+    j["imu_bias_wander"] = w;
+  }
   j["shutter"] =
       "global: time_s is the centre of the exposure; images/ (if rendered) integrate the "
       "interval recorded under images";
@@ -132,6 +144,16 @@ nlohmann::json ParamsJson(const SynthShot& shot) {
     c["bias0_sigma"] = b0[s];
     c["bias_initial"] = Vec(st.bias_initial);
     c["bias_final"] = Vec(st.bias_final);
+    if (shot.measured_imu) {
+      // A recording: its own noise and biases; nothing simulated.
+      c["noise_density"] = nullptr;
+      c["sigma_per_sample"] = nullptr;
+      c["bias_rw"] = nullptr;
+      c["bias0_sigma"] = nullptr;
+      c["bias_note"] =
+          "recorded IMU: bias_initial / bias_final are the recording's ground-truth biases at "
+          "the first / last frame's exposure; no noise or bias was added";
+    }
     c["rate_nominal_hz"] = clock.nominal_hz();
     c["rate_variation"] = o.imu.rate_variation;
     for (const DriftingClock::Term& t : clock.terms()) {
@@ -150,6 +172,8 @@ nlohmann::json ParamsJson(const SynthShot& shot) {
                 {"field_world_T", Vec(shot.imu.mag_field_W)},
                 {"sigma", o.imu.mag_noise_sigma},
                 {"n_clipped", shot.imu.mag_clipped}};
+  // Only replays say so (simulated shots' params.json stay as they were).
+  if (shot.measured_imu) imu["source"] = "recording (scenario_details: files, resampling)";
   j["imu"] = imu;
   j["k61"] = {{"acc", Rows<4>(shot.k61.acc)},
               {"gyro", Rows<7>(shot.k61.gyro)},

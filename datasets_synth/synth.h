@@ -22,6 +22,7 @@
 #include "datasets_synth/imu_sim.h"
 #include "datasets_synth/k61_synth.h"
 #include "datasets_synth/lens_synth.h"
+#include "datasets_synth/replay.h"
 #include "datasets_synth/scenarios.h"
 #include "datasets_synth/tracks.h"
 
@@ -51,6 +52,22 @@ struct SynthOptions {
   std::vector<int> drop_polls;
   // true: the lens keeps a dropped poll's bursts for the next poll.
   bool dropped_bursts_carry_over = false;
+  // Replay scenarios (euroc_replay): the recording and the cut (replay.h).
+  // `frames` (if > 0) overrides the cut's duration.
+  ReplayOptions replay;
+  // Real-take additions (issue 13), all off by default, for the camera-motion
+  // scenarios (not cooke_example, not replays); docs/datasets_synth.md "Takes".
+  // rest_s > 0: the camera rests rest_s before and after the motion, which
+  // starts and stops over rest_ramp_s (RestWarpTrajectory); `frames` (if > 0)
+  // is then the whole shot, rests included.
+  double rest_s = 0.0;
+  double rest_ramp_s = 0.5;
+  // A knock on the rig (GaussianBurst on position and rotation) in the first
+  // rest (at rest_s / 2), or at 0.3 s without a rest.
+  bool bump = false;
+  // Dolly track vibration (dolly only): small 11-29 Hz oscillations in height
+  // and pitch while the dolly moves.
+  bool track_vibration = false;
 
   // True if every value is usable; *why (if given) names the first problem.
   bool Check(std::string* why = nullptr) const;
@@ -83,6 +100,11 @@ struct SynthShot {
   std::shared_ptr<const BodyTrajectory> trajectory;
   Scene scene;         // the scenario's surfaces and points (scene.h)
   SynthTracks tracks;  // empty when the scene has no points
+  // Replay: the recorded IMU written to kdi.bin (null: simulated). Its biases
+  // at the first and last frame are imu.stats[s].bias_initial / bias_final.
+  std::shared_ptr<const ImuMeasurementSource> measured_imu;
+  // The real-take additions chosen (a JSON object; empty when none).
+  std::string take_json;
 };
 
 // stage ("imu", "truth", "write") and fraction done in [0, 1].
