@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "tracker/epipolar.h"
+#include "tracker/noise_estimate.h"
 #include "tracker/template_align.h"
 #include "tracker/tracker.h"
 
@@ -59,6 +60,7 @@ struct Track {
   Eigen::Vector2d uv = Eigen::Vector2d::Zero();
   FeatureTemplate tpl;
   Eigen::Matrix2d A = Eigen::Matrix2d::Identity();  // reference template -> current frame
+  double tpl_noise_var = 0;  // noise variance of the template's frame (tracker units)
   int length = 0;
 };
 
@@ -74,6 +76,7 @@ struct FeatureTracker::Impl {
   const cv::Mat& Mask() const { return frame_mask.empty() ? user_mask : frame_mask; }
   float scale = 0;    // grey -> 8-bit range, fixed at the first frame
   float best_response = 0;  // best corner response of the last full-frame detection
+  double noise_sigma = 0;   // this frame's noise estimate (tracker units; noise_estimate.h)
   cv::Mat prev_f, cur_f, cur_u8, detect_mask;
   std::vector<cv::Mat> prev_pyr, cur_pyr;
   bool have_prev = false;
@@ -205,6 +208,19 @@ void FeatureTracker::AddFrame(long long frame, const float* grey, const FrameGeo
   const cv::Size win(opt.klt_window, opt.klt_window);
   cv::buildOpticalFlowPyramid(cur_u8, m.cur_pyr, win, opt.klt_levels, true);
   const FloatPlane cur_plane{m.width, m.height, reinterpret_cast<const float*>(m.cur_f.data)};
+  m.noise_sigma = opt.noise_corrected_ncc ? EstimateNoiseSigma(cur_plane) : 0.0;
+  m.fs.noise_sigma = m.noise_sigma;
+  const double noise_var = m.noise_sigma * m.noise_sigma;
+  // The appearance statistic (step 3): the correlation with the reference
+  // corrected for the noise of both (noise_estimate.h); the bilinear
+  // samples of this frame carry less noise than its pixels.
+  auto appearance_ncc = [&](const Track& tr, const AlignResult& a) {
+    if (!opt.noise_corrected_ncc) return a.ncc;
+    const Eigen::Vector2d d = a.p - tr.tpl.f;
+    const double c = BilinearNoiseFactor(d.x() - std::floor(d.x()), d.y() - std::floor(d.y()));
+    return NoiseCorrectedNcc(a.ncc, a.template_var, tr.tpl_noise_var, a.sample_var,
+                             c * noise_var);
+  };
 
   if (new_segment || !m.have_prev) {
     if (m.have_prev) m.stats.ended.gap += int(m.tracks.size());
@@ -311,6 +327,7 @@ void FeatureTracker::AddFrame(long long frame, const float* grey, const FrameGeo
         }
         const Track& tr = m.tracks[size_t(i)];
         AlignResult a = AlignTemplate(tr.tpl, cur_plane, klt, 10, 5e-3, tr.A);
+        if (a.ok) a.ncc = appearance_ncc(tr, a);
         if (!a.ok || (a.p - klt).norm() > opt.refine_max_px || a.ncc < opt.min_ncc) {
           verdict[size_t(i)] = 3;
           continue;
@@ -364,6 +381,7 @@ void FeatureTracker::AddFrame(long long frame, const float* grey, const FrameGeo
         FeatureTemplate fresh;
         if (MakeTemplate(cur_plane, t.uv, opt.template_half, &fresh) && fresh.h_ok) {
           t.tpl = std::move(fresh);
+          t.tpl_noise_var = noise_var;
           t.A.setIdentity();
           ++m.stats.reanchors;
         }
@@ -491,6 +509,7 @@ void FeatureTracker::AddFrame(long long frame, const float* grey, const FrameGeo
           !t.tpl.h_ok) {
         continue;
       }
+      t.tpl_noise_var = noise_var;
       t.id = m.next_id++;
       m.tracks.push_back(std::move(t));
     }

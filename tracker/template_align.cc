@@ -217,6 +217,8 @@ AlignResult AlignTemplate(const FeatureTemplate& tpl, const FloatPlane& image,
   const float m = float(mi);
   const double vi = Sum8(n, [&](int i) { return (S[i] - m) * (S[i] - m); });
   res.ncc = (vt > 0 && vi > 0) ? cov / std::sqrt(vt * vi) : 0.0;
+  res.template_var = vt / double(n);
+  res.sample_var = vi / double(n);
   res.gain = a;
   res.bias = b;
   res.ok = true;

@@ -62,6 +62,10 @@ struct AlignResult {
   Eigen::Matrix2d A = Eigen::Matrix2d::Identity();
   double gain = 1, bias = 0;
   double ncc = 0;  // zero-mean normalised correlation of I samples with T at p
+  // Variances over the patch (per sample) of the template and of the I
+  // samples at the final warp: the noise correction of ncc
+  // (noise_estimate.h) needs them.
+  double template_var = 0, sample_var = 0;
   int iterations = 0;
   bool ok = false;  // converged and stayed inside the image
 };

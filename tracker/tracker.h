@@ -24,7 +24,10 @@
 //        min sum_i (I_k(t + A d_i) - (a T_i + b))^2   (bilinear I_k)
 //     from t = the KLT result and A = the track's warp in frame k-1; t is the
 //     feature's position in frame k. Its zero-mean normalised correlation
-//     with the warped template below rekey_ncc re-takes the template in frame
+//     with the warped template, corrected for the noise of the template's
+//     frame and of frame k (noise_estimate.h: sigma estimated per frame from
+//     the frame; ncc / sqrt(rel_T rel_I), rel = 1 - sigma^2 / patch
+//     variance), below rekey_ncc re-takes the template in frame
 //     k at t (a re-anchor, counted; off by default: rekey_ncc = min_ncc);
 //     below min_ncc, or a refinement that moves more than refine_max_px from
 //     the KLT result, ends the feature.
@@ -85,6 +88,13 @@ struct TrackOptions {
   // a re-take would let a corner that slides (a near edge over a far one)
   // adopt its slid appearance and live on.
   double min_ncc = 0.85, rekey_ncc = 0.85;
+  // The correlation compared with min_ncc / rekey_ncc is corrected for the
+  // sensor noise of the template and the frame (noise_estimate.h: each
+  // frame's noise sigma estimated from the frame itself, Spearman's
+  // correction for attenuation), so a weak texture on a real sensor is not
+  // ended by its noise alone while a patch that changes (slides, is
+  // occluded) still is. false: the measured correlation.
+  bool noise_corrected_ncc = true;
   int border_px = 8;  // features closer to the edge end
   bool gyro_prediction = true;
   double prediction_depth_m = 10.0;
@@ -179,6 +189,9 @@ struct FrameTrackStats {
   bool translation_model = false;
   double rotation_correction_rad = 0;
   int verification_inliers = 0;
+  // The frame's noise sigma estimate (grey levels of the tracker's 8-bit
+  // scale; 0 with noise_corrected_ncc off).
+  double noise_sigma = 0;
 };
 
 struct TrackingResult {

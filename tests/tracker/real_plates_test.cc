@@ -1,0 +1,261 @@
+// Tracking on a real sensor: the 40 frames of EuRoC V1_01 cam0
+// (../shared/reference/data/vi/euroc_V1_01_easy_start_kimera/cam0: 752 x 480
+// 8-bit, 20 Hz, the platform at rest with its rotors running, so the whole
+// image shakes by up to ~0.3 px and nothing else moves), tracked by
+// TrackShot as a shot folder (a cooke_example shot of that size as the
+// stand-in lens; the PNGs copied into images/) with gyro prediction,
+// verification and devignetting off (the shot's IMU and lens are not the
+// EuRoC rig's), against stock OpenCV KLT run here on the same frames:
+//   cv::goodFeaturesToTrack(frame 0, maxCorners 1000, qualityLevel 0.01,
+//     minDistance 8, mask none, blockSize 3, Shi-Tomasi)
+//   cv::calcOpticalFlowPyrLK(frame k-1, frame k, winSize 21 x 21, maxLevel 3,
+//     criteria COUNT | EPS 30 / 0.01), frame to frame; a corner lives while
+//     its status is 1.
+// Ours: TrackOptions defaults except the corner spacing of the KLT run
+// (min_distance_px 8) and the features wanted (1000, KLT's maxCorners).
+// Figures: full-length (40-frame) tracks; residual jitter = RMS per axis of
+// the full-length tracks' positions about x_{t,k} = A_k m_t + b_k (a
+// per-frame affine motion (A_k, b_k) fitted to all of them, m_t the track's
+// position in a common frame; alternated to convergence), also on the
+// corners both trackers start from (within 1.5 px in frame 0: ours are refined by cornerSubPix).
+// Asserted: the appearance test ends at most 2% of the tracks, and 99% of
+// the features found in the first frame reach the last (the plate does not
+// change). Issue 13's targets (at least as many full-length tracks as KLT
+// has strong corners, residual jitter no worse than KLT's) are printed with
+// their verdict: not met yet (docs/tracker.md "Real plates").
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+#include <string>
+#include <vector>
+
+#include "datasets_synth/synth.h"
+#include "tracker/tracker.h"
+
+namespace pt::tracker {
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* const kEurocCam0 =
+    PT_SHARED_DIR "/reference/data/vi/euroc_V1_01_easy_start_kimera/cam0";
+
+// The frames in data.csv's order (by timestamp).
+std::vector<std::string> EurocFrames() {
+  std::vector<std::string> files;
+  std::ifstream in(std::string(kEurocCam0) + "/data.csv");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    const size_t c = line.find(',');
+    if (c == std::string::npos) continue;
+    std::string name = line.substr(c + 1);
+    while (!name.empty() && (name.back() == '\r' || name.back() == ' ')) name.pop_back();
+    files.push_back(std::string(kEurocCam0) + "/data/" + name);
+  }
+  return files;
+}
+
+// A shot folder (frames 1001...) holding the EuRoC frames.
+std::string MakeEurocShot(const std::vector<std::string>& files) {
+  const std::string dir =
+      (fs::path(PT_BINARY_DIR) / "test_scratch" / "tracker_euroc_v1_01").string();
+  fs::remove_all(dir);
+  synth::SynthOptions o;
+  o.frames = int(files.size());
+  o.width = 752;
+  o.height = 480;
+  o.fps = 20;
+  o.pixel_pitch_mm = 0.07;  // f 32 mm / 0.07 mm ~ EuRoC's 458 px
+  const Status st = synth::GenerateSynthShot(o, dir);
+  EXPECT_TRUE(st.ok()) << st.error();
+  fs::create_directories(fs::path(dir) / "images");
+  for (size_t i = 0; i < files.size(); ++i) {
+    char name[64];
+    std::snprintf(name, sizeof name, "frame_%06zu.png", 1001 + i);
+    fs::copy_file(files[i], fs::path(dir) / "images" / name);
+  }
+  return dir;
+}
+
+// id -> positions in frames 0..n-1 (only the tracks seen in all n frames).
+using FullTracks = std::map<long long, std::vector<Eigen::Vector2d>>;
+
+FullTracks FullLength(const std::vector<TrackObservation>& obs, long long first_frame, int n) {
+  std::map<long long, std::map<long long, Eigen::Vector2d>> by_id;
+  for (const auto& o : obs) by_id[o.track][o.frame - first_frame] = Eigen::Vector2d(o.u, o.v);
+  FullTracks full;
+  for (const auto& [id, f] : by_id) {
+    if (int(f.size()) != n || f.begin()->first != 0 || f.rbegin()->first != n - 1) continue;
+    for (const auto& [k, uv] : f) full[id].push_back(uv);
+  }
+  return full;
+}
+
+// RMS per axis of the residuals about a per-frame affine motion of the
+// tracks' common positions (header comment).
+double AffineJitter(const std::vector<std::vector<Eigen::Vector2d>>& x) {
+  const size_t T = x.size();
+  if (T < 4) return 0;
+  const size_t K = x[0].size();
+  std::vector<Eigen::Vector2d> m(T, Eigen::Vector2d::Zero());
+  for (size_t t = 0; t < T; ++t) {
+    for (const auto& uv : x[t]) m[t] += uv;
+    m[t] /= double(K);
+  }
+  double ss = 0, prev = -1;
+  for (int round = 0; round < 50; ++round) {
+    std::vector<Eigen::Matrix<double, 2, 3>> M(K);
+    for (size_t k = 0; k < K; ++k) {
+      Eigen::Matrix3d AtA = Eigen::Matrix3d::Zero();
+      Eigen::Matrix<double, 3, 2> AtB = Eigen::Matrix<double, 3, 2>::Zero();
+      for (size_t t = 0; t < T; ++t) {
+        const Eigen::Vector3d a(m[t].x(), m[t].y(), 1);
+        AtA += a * a.transpose();
+        AtB += a * x[t][k].transpose();
+      }
+      M[k] = AtA.ldlt().solve(AtB).transpose();
+    }
+    ss = 0;
+    for (size_t t = 0; t < T; ++t) {
+      // m_t: least squares over the frames given the motions.
+      Eigen::Matrix2d N = Eigen::Matrix2d::Zero();
+      Eigen::Vector2d r = Eigen::Vector2d::Zero();
+      for (size_t k = 0; k < K; ++k) {
+        const Eigen::Matrix2d A = M[k].leftCols<2>();
+        ss += (x[t][k] - (A * m[t] + M[k].col(2))).squaredNorm();
+        N += A.transpose() * A;
+        r += A.transpose() * (x[t][k] - M[k].col(2));
+      }
+      m[t] = N.ldlt().solve(r);
+    }
+    if (prev >= 0 && prev - ss < 1e-12 * prev) break;
+    prev = ss;
+  }
+  return std::sqrt(ss / (2.0 * double(T) * double(K)));
+}
+
+std::vector<std::vector<Eigen::Vector2d>> Values(const FullTracks& f) {
+  std::vector<std::vector<Eigen::Vector2d>> v;
+  for (const auto& [id, x] : f) v.push_back(x);
+  return v;
+}
+
+struct KltRun {
+  size_t corners = 0;
+  FullTracks full;  // by corner index
+};
+
+KltRun StockKlt(const std::vector<std::string>& files) {
+  std::vector<cv::Mat> im;
+  for (const auto& f : files) im.push_back(cv::imread(f, cv::IMREAD_GRAYSCALE));
+  KltRun run;
+  std::vector<cv::Point2f> p;
+  cv::goodFeaturesToTrack(im[0], p, 1000, 0.01, 8, cv::noArray(), 3, false);
+  run.corners = p.size();
+  std::vector<std::vector<Eigen::Vector2d>> pos(p.size());
+  std::vector<uint8_t> alive(p.size(), 1);
+  for (size_t i = 0; i < p.size(); ++i) pos[i].push_back(Eigen::Vector2d(p[i].x, p[i].y));
+  const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01);
+  for (size_t k = 1; k < im.size(); ++k) {
+    std::vector<cv::Point2f> q;
+    std::vector<uint8_t> st;
+    std::vector<float> err;
+    cv::calcOpticalFlowPyrLK(im[k - 1], im[k], p, q, st, err, cv::Size(21, 21), 3, crit);
+    for (size_t i = 0; i < p.size(); ++i) {
+      alive[i] = alive[i] && st[i];
+      pos[i].push_back(Eigen::Vector2d(q[i].x, q[i].y));
+    }
+    p = q;
+  }
+  for (size_t i = 0; i < pos.size(); ++i) {
+    if (alive[i]) run.full[long(i)] = pos[i];
+  }
+  return run;
+}
+
+TrackOptions EurocOptions() {
+  TrackOptions o;
+  o.gyro_prediction = false;  // the shot's IMU is the stand-in's
+  o.verify = false;
+  o.devignette = false;
+  o.min_distance_px = 8;  // KLT's corner spacing
+  o.target_features = 1000;
+  return o;
+}
+
+TEST(RealPlates, EurocStaticAgainstStockKlt) {
+  const auto files = EurocFrames();
+  ASSERT_EQ(files.size(), 40u) << kEurocCam0;
+  const std::string dir = MakeEurocShot(files);
+  const int n = int(files.size());
+
+  auto ours = TrackShot(dir, EurocOptions());
+  ASSERT_TRUE(ours.ok()) << ours.error();
+  TrackOptions uncorrected_opt = EurocOptions();
+  uncorrected_opt.noise_corrected_ncc = false;
+  auto uncorrected = TrackShot(dir, uncorrected_opt);
+  ASSERT_TRUE(uncorrected.ok()) << uncorrected.error();
+  const KltRun klt = StockKlt(files);
+
+  const FullTracks full = FullLength(ours->observations, 1001, n);
+  const FullTracks full_unc = FullLength(uncorrected->observations, 1001, n);
+  // The same corners: ours that start within 1.5 px of a KLT corner (both
+  // full-length).
+  std::vector<std::vector<Eigen::Vector2d>> common_ours, common_klt;
+  for (const auto& [id, x] : full) {
+    for (const auto& [i, y] : klt.full) {
+      if ((x[0] - y[0]).norm() < 1.5) {
+        common_ours.push_back(x);
+        common_klt.push_back(y);
+        break;
+      }
+    }
+  }
+  const double j_ours = AffineJitter(Values(full)), j_klt = AffineJitter(Values(klt.full));
+  const double j_unc = AffineJitter(Values(full_unc));
+  const double jc_ours = AffineJitter(common_ours), jc_klt = AffineJitter(common_klt);
+  const auto& s = ours->stats;
+  const auto& u = uncorrected->stats;
+  std::printf("noise sigma (tracker grey levels): frame 0 %.3f, frame %d %.3f\n",
+              ours->frames.front().noise_sigma, n - 1, ours->frames.back().noise_sigma);
+  std::printf(
+      "ours: %lld tracks, %d detected in frame 0, ended klt %d fb %d appearance %d border %d; "
+      "%zu full-length, jitter %.4f px\n",
+      s.tracks, ours->frames.front().detected, s.ended.klt_lost, s.ended.forward_backward,
+      s.ended.appearance, s.ended.border, full.size(), j_ours);
+  std::printf(
+      "ours, measured ncc (noise_corrected_ncc off): %lld tracks, %d detected in frame 0, "
+      "ended appearance %d; %zu full-length, jitter %.4f px\n",
+      u.tracks, uncorrected->frames.front().detected, u.ended.appearance, full_unc.size(), j_unc);
+  std::printf("stock KLT: %zu corners, %zu full-length, jitter %.4f px\n", klt.corners,
+              klt.full.size(), j_klt);
+  std::printf("same corners (%zu): jitter ours %.4f px, KLT %.4f px\n", common_ours.size(),
+              jc_ours, jc_klt);
+  ASSERT_EQ(ours->frames.size(), size_t(n));
+  // Nothing in the image changes: a feature ends only at the border or by
+  // the forward-backward check (measured ncc: 583 of 1222 ended by the
+  // appearance test), and those found in the first frame live to the last.
+  EXPECT_LE(s.ended.appearance, s.tracks / 50);
+  EXPECT_GE(double(full.size()), 0.99 * ours->frames.front().detected);
+  // Issue 13's targets against stock KLT, not met yet (docs/tracker.md
+  // "Real plates"): printed.
+  std::printf(
+      "targets: full-length tracks %zu (KLT corners %zu: %s), jitter %.4f vs %.4f (%s), on the "
+      "same corners %.4f vs %.4f (%s)\n",
+      full.size(), klt.corners, full.size() >= klt.corners ? "met" : "NOT MET", j_ours, j_klt,
+      j_ours <= j_klt ? "met" : "NOT MET", jc_ours, jc_klt, jc_ours <= jc_klt ? "met" : "NOT MET");
+}
+
+}  // namespace
+}  // namespace pt::tracker
