@@ -33,7 +33,7 @@ namespace pt::tracker {
 // Noise sigma of `image` (its own units); 0 for an image too small (< 8 x 8)
 // or without a flat enough part (all kept responses zero: a noiseless
 // synthetic image).
-double EstimateNoiseSigma(const FloatPlane& image, int max_samples = 40000,
+double EstimateNoiseSigma(const FloatPlane& image, int max_samples = 10000,
                           double keep_fraction = 0.5);
 
 // Variance factor of a bilinear sample of white noise at sub-pixel fraction

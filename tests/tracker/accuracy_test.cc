@@ -26,6 +26,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using test_util::Percentile;
+using test_util::ScoreAgainstRayCast;
+using test_util::Scored;
 using test_util::RenderShot;
 using test_util::Shot;
 using test_util::TestOptions;
@@ -42,54 +44,6 @@ const Shot& HandheldShot() {
 const Shot& DollyShot() {
   static Shot* s = RenderShot("tracker_dolly96", "dolly", 96);
   return *s;
-}
-
-struct Scored {
-  std::vector<double> err;                    // all observations after the first
-  std::map<int, std::vector<double>> by_age;  // age -> errors
-  int no_truth = 0;                           // first ray hits nothing / projection fails
-  std::map<long long, int> length;
-  std::map<long long, std::vector<double>> per_track;  // track -> errors by age 1, 2, ...
-};
-
-Scored ScoreAgainstRayCast(const Shot& s, const std::vector<TrackObservation>& obs) {
-  Scored sc;
-  std::map<long long, size_t> frame_index;
-  for (size_t i = 0; i < s.shot.frames.size(); ++i) frame_index[s.shot.frames[i].frame] = i;
-  std::map<long long, std::pair<long long, Eigen::Vector3d>> point;  // track -> (first frame, p_W)
-  std::map<long long, bool> bad;
-  for (const auto& o : obs) {
-    ++sc.length[o.track];
-    const synth::FrameTruth& ft = s.shot.frames[frame_index.at(o.frame)];
-    const synth::SynthCamera cam(ft.camera);
-    auto it = point.find(o.track);
-    if (it == point.end()) {
-      Eigen::Vector3d oc, dc;
-      cam.PixelRay(o.u, o.v, &oc, &dc);
-      const Eigen::Vector3d ow = ft.T_W_C * oc;
-      const Eigen::Vector3d dw = ft.T_W_C.so3() * dc;
-      synth::SceneHit hit;
-      if (!s.shot.scene.Intersect(ow, dw, 1e-6, 1e9, &hit)) {
-        bad[o.track] = true;
-        ++sc.no_truth;
-        point[o.track] = {o.frame, Eigen::Vector3d::Zero()};
-      } else {
-        point[o.track] = {o.frame, hit.p_W};
-      }
-      continue;
-    }
-    if (bad.count(o.track)) continue;
-    Eigen::Vector2d uv;
-    if (!cam.Project(ft.T_W_C.inverse() * it->second.second, &uv)) {
-      ++sc.no_truth;
-      continue;
-    }
-    const double e = (uv - Eigen::Vector2d(o.u, o.v)).norm();
-    sc.err.push_back(e);
-    sc.by_age[int(o.frame - it->second.first)].push_back(e);
-    sc.per_track[o.track].push_back(e);
-  }
-  return sc;
 }
 
 double MeanLength(const std::vector<TrackObservation>& obs) {

@@ -39,7 +39,10 @@
 #include <string>
 #include <vector>
 
+#include "datasets_synth/render.h"
 #include "datasets_synth/synth.h"
+#include "imageio/image_io.h"
+#include "tests/tracker/tracker_test_util.h"
 #include "tracker/tracker.h"
 
 namespace pt::tracker {
@@ -255,6 +258,112 @@ TEST(RealPlates, EurocStaticAgainstStockKlt) {
       "same corners %.4f vs %.4f (%s)\n",
       full.size(), klt.corners, full.size() >= klt.corners ? "met" : "NOT MET", j_ours, j_klt,
       j_ours <= j_klt ? "met" : "NOT MET", jc_ours, jc_klt, jc_ours <= jc_klt ? "met" : "NOT MET");
+}
+
+// The handheld shot of the accuracy test (96 frames, 640 x 360, the same
+// scene, textures and lens) rendered noise-free and made to look like a
+// real 8-bit camera's output: a slight defocus (Gaussian blur, sigma 0.6
+// px), sensor noise of variance 0.36 + 0.0075 DN (8-bit grey levels: read
+// noise 0.6 plus a Poisson-like term; 1.2 levels at EuRoC's mean grey of
+// 145, its measured level), 8-bit quantisation and a JPEG round trip at
+// quality 90 (cv::imencode / imdecode), written as 8-bit PNG next to the
+// shot's lens and IMU files. Seeded: the same bytes every run (kept in the
+// build tree between runs).
+std::string MakeSensorNoiseShot(const test_util::Shot& clean) {
+  const fs::path dir = fs::path(PT_BINARY_DIR) / "test_scratch" / "tracker_handheld96_sensor";
+  char last[64];
+  std::snprintf(last, sizeof last, "frame_%06u.png", clean.shot.frames.back().frame);
+  if (fs::exists(dir / "images" / last)) return dir.string();
+  fs::remove_all(dir);
+  fs::create_directories(dir / "images");
+  for (const auto& e : fs::directory_iterator(clean.dir)) {
+    if (e.is_regular_file()) fs::copy_file(e.path(), dir / e.path().filename());
+  }
+  synth::RenderOptions r;  // as test_util::RenderShot, without the noise
+  r.seed = 1;
+  r.noise = false;
+  synth::TextureSpec plain;
+  plain.kind = synth::TextureKind::kFlat;
+  r.textures[synth::kPlainTexture] = plain;
+  synth::PlateRenderer renderer(clean.shot, clean.shot.scene, r);
+  cv::RNG rng(13);
+  std::vector<uint16_t> px;
+  for (size_t i = 0; i < clean.shot.frames.size(); ++i) {
+    renderer.RenderPixels(i, &px);
+    cv::Mat g(renderer.height(), renderer.width(), CV_32F);
+    for (int y = 0; y < g.rows; ++y) {
+      for (int x = 0; x < g.cols; ++x) {
+        g.at<float>(y, x) = float(255.0 / 65535.0 * px[size_t(y) * size_t(g.cols) + size_t(x)]);
+      }
+    }
+    cv::GaussianBlur(g, g, cv::Size(0, 0), 0.6);
+    cv::Mat n(g.size(), CV_32F), sd;
+    rng.fill(n, cv::RNG::NORMAL, 0.0, 1.0);
+    cv::sqrt(0.36 + 0.0075 * cv::max(g, 0.0), sd);
+    const cv::Mat noisy = g + n.mul(sd);
+    cv::Mat u8;
+    noisy.convertTo(u8, CV_8U);  // rounds and saturates
+    std::vector<uint8_t> jpg;
+    cv::imencode(".jpg", u8, jpg, {cv::IMWRITE_JPEG_QUALITY, 90});
+    const cv::Mat back = cv::imdecode(jpg, cv::IMREAD_GRAYSCALE);
+    Image out = Image::Make(back.cols, back.rows, 1, PixelDepth::kU8);
+    for (int y = 0; y < back.rows; ++y) {
+      for (int x = 0; x < back.cols; ++x) out.u16[out.index(x, y, 0)] = back.at<uint8_t>(y, x);
+    }
+    char name[64];
+    std::snprintf(name, sizeof name, "frame_%06u.png", clean.shot.frames[i].frame);
+    const Status st = WriteImage((dir / "images" / name).string(), out);
+    EXPECT_TRUE(st.ok()) << st.error();
+  }
+  return dir.string();
+}
+
+// Frame-to-frame survivals: observations that continue their track from
+// the previous frame.
+long long Survivals(const std::vector<TrackObservation>& obs) {
+  std::map<long long, long long> last;
+  long long n = 0;
+  for (const auto& o : obs) {
+    auto it = last.find(o.track);
+    if (it != last.end() && it->second == o.frame - 1) ++n;
+    last[o.track] = o.frame;
+  }
+  return n;
+}
+
+TEST(RealPlates, RenderWithSensorNoiseAgainstTruth) {
+  static test_util::Shot* clean = test_util::RenderShot("tracker_handheld96", "handheld", 96);
+  const std::string dir = MakeSensorNoiseShot(*clean);
+  struct Run {
+    const char* name;
+    std::string dir;
+    bool corrected;
+  };
+  std::map<std::string, std::pair<long long, test_util::Scored>> out;
+  for (const Run& r : {Run{"clean render", clean->dir, true}, Run{"sensor noise", dir, true},
+                       Run{"sensor noise, measured ncc", dir, false}}) {
+    TrackOptions o = test_util::TestOptions();
+    o.noise_corrected_ncc = r.corrected;
+    auto res = TrackShot(r.dir, o);
+    ASSERT_TRUE(res.ok()) << res.error();
+    const auto& st = res->stats;
+    const test_util::Scored sc = test_util::ScoreAgainstRayCast(*clean, res->observations);
+    std::printf(
+        "%s: noise sigma %.2f; %lld tracks, mean length %.1f, %lld survivals; ended klt %d fb "
+        "%d appearance %d verification %d border %d; ray-cast median %.4f p95 %.4f px\n",
+        r.name, res->frames.front().noise_sigma, st.tracks, st.mean_track_length,
+        Survivals(res->observations), st.ended.klt_lost, st.ended.forward_backward,
+        st.ended.appearance, st.ended.verification, st.ended.border,
+        test_util::Percentile(sc.err, 0.5), test_util::Percentile(sc.err, 0.95));
+    out[r.name] = {Survivals(res->observations), sc};
+  }
+  const auto& noisy = out["sensor noise"];
+  ASSERT_GT(noisy.second.err.size(), 5000u);
+  // The accuracy test's targets hold on the degraded plate, and it is
+  // tracked as far as the clean one (frame-to-frame survivals within 5%).
+  EXPECT_LE(test_util::Percentile(noisy.second.err, 0.5), 0.1);
+  EXPECT_LE(test_util::Percentile(noisy.second.err, 0.95), 0.5);
+  EXPECT_GE(double(noisy.first), 0.95 * double(out["clean render"].first));
 }
 
 }  // namespace
