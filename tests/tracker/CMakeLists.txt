@@ -1,6 +1,8 @@
 # Tracker tests. accuracy: rendered synthetic shots (pt_synth) scored by ray
 # casting and by eval's ScoreTracks.
 pt_add_test(tracker geometry LIBS pt_tracker)
+# The noise estimate and the noise-corrected appearance statistic.
+pt_add_test(tracker noise_estimate LIBS pt_tracker)
 pt_add_test(tracker sequence LIBS pt_tracker pt_synth pt_imageio)
 pt_add_test(tracker accuracy LIBS pt_tracker pt_synth pt_eval)
 # The full pipeline through the CLI (synth at test size in-process, then
