@@ -20,6 +20,7 @@ struct TrackArgs {
   bool no_gyro = false;
   bool no_verify = false;
   bool no_devignette = false;
+  bool no_noise_correction = false;
   int features = 0;
   int min_length = 3;
   std::string frame_stats;
@@ -60,6 +61,10 @@ void Setup(CLI::App& app) {
                 "start KLT at the previous position instead of the gyro/lens prediction");
   cmd->add_flag("--no-verify", args->no_verify, "no geometric verification");
   cmd->add_flag("--no-devignette", args->no_devignette, "track the plate as it is");
+  cmd->add_flag("--no-noise-correction", args->no_noise_correction,
+                "end a feature on its measured template correlation (below 0.85) instead of "
+                "the one corrected for each frame's estimated sensor noise (docs/tracker.md "
+                "\"Real plates\")");
   cmd->add_option("--features", args->features, "live features wanted per frame (default 600)")
       ->check(CLI::Range(1, 100000));
   cmd->add_option("--min-length", args->min_length,
@@ -98,6 +103,7 @@ void Setup(CLI::App& app) {
     opt.gyro_prediction = !args->no_gyro;
     opt.verify = !args->no_verify;
     opt.devignette = !args->no_devignette;
+    opt.noise_corrected_ncc = !args->no_noise_correction;
     opt.td_s = args->td_ms * 1e-3;
     if (args->features > 0) opt.target_features = args->features;
     opt.min_track_length = args->min_length;
@@ -157,14 +163,15 @@ void Setup(CLI::App& app) {
       fs << "frame,tracked,continued,ended_klt,ended_forward_backward,ended_appearance,"
             "ended_verification,ended_border,ended_gap,detected,gyro_prediction,"
             "mean_prediction_error_px,verified,translation_model,rotation_correction_mrad,"
-            "verification_inliers\n";
+            "verification_inliers,noise_sigma\n";
       for (const auto& f : res->frames) {
         fs << f.frame << ',' << f.tracked << ',' << f.continued << ',' << f.ended.klt_lost << ','
            << f.ended.forward_backward << ',' << f.ended.appearance << ','
            << f.ended.verification << ',' << f.ended.border << ',' << f.ended.gap << ','
            << f.detected << ',' << int(f.gyro_prediction) << ',' << f.mean_prediction_error_px
            << ',' << int(f.verified) << ',' << int(f.translation_model) << ','
-           << 1e3 * f.rotation_correction_rad << ',' << f.verification_inliers << '\n';
+           << 1e3 * f.rotation_correction_rad << ',' << f.verification_inliers << ','
+           << f.noise_sigma << '\n';
       }
       if (!fs) pt::cli::Fail("track", args->frame_stats + ": write failed", 1);
     }
