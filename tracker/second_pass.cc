@@ -14,6 +14,7 @@
 #include "lensmodel/shading.h"
 #include "lensmodel/shot_lens.h"
 #include "tracker/image_sequence.h"
+#include "tracker/noise_estimate.h"
 #include "tracker/plate.h"
 #include "tracker/template_align.h"
 
@@ -118,6 +119,7 @@ struct TrackInfo {
   Eigen::Vector3d p_W = Eigen::Vector3d::Zero();
   bool has_template = false;
   FeatureTemplate tpl;
+  double tpl_noise_var = 0;  // noise variance of the template's frame (plate units)
 };
 
 struct Candidate {
@@ -239,10 +241,12 @@ Result<SecondPassResult> SecondPass(const std::string& shot_dir,
     const Status rs = plate.Read(*image_of.at(frame), &grey);
     if (!rs.ok()) return R::Fail(rs.error());
     const FloatPlane im{man.width, man.height, grey.data()};
+    const double sigma = topt.noise_corrected_ncc ? EstimateNoiseSigma(im) : 0.0;
     for (long long id : ids) {
       TrackInfo& t = tracks.at(id);
       t.has_template = MakeTemplate(im, t.obs.begin()->second, topt.template_half, &t.tpl) &&
                        t.tpl.h_ok;
+      t.tpl_noise_var = sigma * sigma;
       if (t.has_template) ++st.tracks_with_points;
     }
     if (progress) progress(++done, total);
@@ -298,15 +302,24 @@ Result<SecondPassResult> SecondPass(const std::string& shot_dir,
     if (!ms.ok()) return R::Fail(ms.error());
     ++st.frames_searched;
     const FloatPlane im{man.width, man.height, grey.data()};
+    // The correlation corrected for the noise of both frames, as in the
+    // first pass (TrackOptions::noise_corrected_ncc, noise_estimate.h).
+    const double sigma = topt.noise_corrected_ncc ? EstimateNoiseSigma(im) : 0.0;
     for (const Candidate& c : cands) {
       if (mask->Masked(c.uv_pred.x(), c.uv_pred.y())) continue;
       ++st.candidates;
       const TrackInfo& t = tracks.at(c.track);
-      const AlignResult a =
-          AlignTemplate(t.tpl, im, c.uv_pred, opt.max_iterations, 1e-3, c.A0);
+      AlignResult a = AlignTemplate(t.tpl, im, c.uv_pred, opt.max_iterations, 1e-3, c.A0);
       if (!a.ok) {
         ++st.rejected_align;
         continue;
+      }
+      if (topt.noise_corrected_ncc) {
+        const Eigen::Vector2d d = a.p - t.tpl.f;
+        const double f =
+            BilinearNoiseFactor(d.x() - std::floor(d.x()), d.y() - std::floor(d.y()));
+        a.ncc = NoiseCorrectedNcc(a.ncc, a.template_var, t.tpl_noise_var, a.sample_var,
+                                  f * sigma * sigma);
       }
       if (a.ncc < opt.min_ncc) {
         ++st.rejected_ncc;

@@ -20,7 +20,9 @@
 //    k,
 //      A0 e_j = (u_k(u_r + s e_j) - u_k(u_r - s e_j)) / (2 s),  s = h px,
 //    u_k(x) the frame-k projection of the reference ray of x at the point's
-//    depth z of C_r. Accepted when it converges with NCC >= min_ncc, moves at
+//    depth z of C_r. Accepted when it converges with NCC >= min_ncc (corrected
+//    for both frames' noise with TrackOptions::noise_corrected_ncc, as in the
+//    first pass: noise_estimate.h), moves at
 //    most max_offset_px from u_pred and ends outside the masks.
 // 3. Merge. A first-pass track B whose observations coincide (within
 //    merge_px) with the re-found observations of an older track A in at
