@@ -17,10 +17,13 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <random>
 
 #include "ceres/ceres.h"
+#include "tests/solver/solver_test_util.h"
 
 namespace pt {
 namespace {
@@ -265,6 +268,22 @@ TEST(Determination, WeakDirectionNamed) {
   EXPECT_EQ(w[0].components[0].first, "b");
   EXPECT_NEAR(w[0].components[0].second, std::sqrt(0.5), 1e-9);
   EXPECT_NEAR(w[0].components[1].second, std::sqrt(0.5), 1e-9);
+}
+
+// The output check of the solver tests finds non-finite values, not words.
+TEST(SolverTestUtil, FileHasNonFiniteFindsValuesNotWords) {
+  const std::string dir = std::string(PT_BINARY_DIR) + "/test_scratch/solver_test_util";
+  std::filesystem::create_directories(dir);
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir + "/" + name) << text;
+    return dir + "/" + name;
+  };
+  EXPECT_FALSE(FileHasNonFinite(write("ok.json", "{\"note\": \"information, infinite\", \"x\": 1.5}")));
+  EXPECT_TRUE(FileHasNonFinite(write("nan.json", "{\"x\": NaN}")));
+  EXPECT_FALSE(FileHasNonFinite(write("ok.csv", "frame,x\n1,0.5\n2,-3e-4\n")));
+  EXPECT_TRUE(FileHasNonFinite(write("nan.csv", "frame,x\n1,nan\n")));
+  EXPECT_TRUE(FileHasNonFinite(write("inf.csv", "frame,x\n1,-inf\n")));
+  EXPECT_TRUE(FileHasNonFinite(dir + "/missing.csv"));
 }
 
 }  // namespace

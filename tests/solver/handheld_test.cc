@@ -18,6 +18,7 @@
 #include "solver/align.h"
 #include "solver/outputs.h"
 #include "solver/solve.h"
+#include "tests/solver/solver_test_util.h"
 #include "tests/solver/consistency_util.h"
 
 namespace pt {
@@ -30,14 +31,6 @@ nlohmann::json Params() {
   return nlohmann::json::parse(f);
 }
 
-bool FileHasNonFinite(const std::string& path) {
-  std::ifstream f(path);
-  std::string s((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  for (const char* bad : {"nan", "NaN", "inf", "Inf"}) {
-    if (s.find(bad) != std::string::npos) return true;
-  }
-  return false;
-}
 
 struct Solved {
   SolverInput input;

@@ -43,6 +43,7 @@
 #include "solver/align.h"
 #include "solver/outputs.h"
 #include "solver/solve.h"
+#include "tests/solver/solver_test_util.h"
 #include "tests/solver/consistency_util.h"
 
 namespace pt {
@@ -112,14 +113,6 @@ const Solved& SolveScenario(const std::string& scenario, int frames, const std::
   return *(cache[key] = std::move(s));
 }
 
-bool FileHasNonFinite(const std::string& path) {
-  std::ifstream f(path);
-  std::string s((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  for (const char* bad : {"nan", "NaN", "inf", "Inf"}) {
-    if (s.find(bad) != std::string::npos) return true;
-  }
-  return false;
-}
 
 // The checks every IMU-aided default solve must pass.
 void CheckCommon(const Solved& s) {
