@@ -68,8 +68,9 @@ void Setup(CLI::App& app) {
   cmd->add_flag("--fixed-focus", args->fixed_focus,
                 "use the first frame's lens (focus, entrance pupil) for every frame");
   cmd->add_option("--threads", args->threads,
-                  "threads for tracking and for the solve's parts whose results do not depend "
-                  "on the thread count (default 2; outputs are the same at any value)")
+                  "threads for the solve's parts whose results do not depend on the thread "
+                  "count: the covariance's Jacobian, the long-shot densify (default 2; outputs "
+                  "are the same at any value)")
       ->check(CLI::Range(1, 64));
   cmd->add_option("--ceres-threads", args->ceres_threads,
                   "Ceres' own threads (default 1). More is faster but not deterministic: "
