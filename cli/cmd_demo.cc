@@ -51,6 +51,39 @@ bool RangeRow(const char* label, double value, double lo, double hi) {
   return ok;
 }
 
+// The demo's output folder. It writes OUT/shot and OUT/solve and marks OUT
+// with kDemoMarker; a later run replaces those two folders only where the
+// marker says a demo wrote them. Nothing else in OUT is touched, and a shot/
+// or solve/ the demo did not write is refused, never removed (issue 15: `demo
+// -o DIR` used to remove DIR with everything in it).
+constexpr const char* kDemoMarker = ".pupiltrack_demo";
+
+void PrepareDemoFolder(const std::string& out) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path dir(out);
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
+    Fail("demo", out + ": exists and is not a folder");
+  }
+  const bool marked = fs::exists(dir / kDemoMarker, ec);
+  for (const char* sub : {"shot", "solve"}) {
+    const fs::path p = dir / sub;
+    if (!fs::exists(p, ec)) continue;
+    if (!marked) {
+      Fail("demo", p.string() +
+                       ": exists and was not written by pupiltrack demo (no " + kDemoMarker +
+                       " in " + out + "); nothing was removed; choose another folder with -o");
+    }
+    fs::remove_all(p, ec);
+    if (ec) Fail("demo", p.string() + ": cannot remove the previous demo's folder: " + ec.message());
+  }
+  fs::create_directories(dir, ec);
+  if (ec) Fail("demo", out + ": cannot create folder: " + ec.message());
+  std::ofstream m(dir / kDemoMarker);
+  m << "written by pupiltrack demo: shot/ and solve/ here are replaced by the next demo run\n";
+  if (!m) Fail("demo", (dir / kDemoMarker).string() + ": cannot write");
+}
+
 void RunDemo(const DemoOptions& o) {
   namespace fs = std::filesystem;
   const std::string shot_dir = (fs::path(o.out) / "shot").string();
@@ -62,8 +95,7 @@ void RunDemo(const DemoOptions& o) {
             << "), visual-inertial solve, score against the generator's truth\n\n"
             << "[1/3] generating " << shot_dir << "\n"
             << std::flush;
-  std::error_code ec;
-  fs::remove_all(o.out, ec);
+  PrepareDemoFolder(o.out);
   const Status gen = synth::GenerateSynthShot(so, shot_dir);
   if (!gen.ok()) Fail("demo", gen.error());
 
@@ -140,7 +172,10 @@ void SetupDemo(CLI::App& app) {
       "frames, known truth), solve it with the visual-inertial bundle adjustment, score\n"
       "the solve against the truth (as pupiltrack eval) and print the figures against\n"
       "the accuracy targets. Takes a few seconds.");
-  sub->add_option("-o,--out", opts->out, "Folder for the shot and the solve (replaced)")
+  sub->add_option("-o,--output,--out", opts->out,
+                  "folder for the demo's shot/ and solve/ (created; a previous demo's two are "
+                  "replaced, nothing else in the folder is touched, and a shot/ or solve/ the "
+                  "demo did not write is refused)")
       ->capture_default_str();
   sub->add_option("--seed", opts->seed, "Random seed of the generator")->capture_default_str();
   sub->add_flag("-q,--quiet", opts->quiet, "no solve progress on stderr");

@@ -33,7 +33,8 @@ struct TableRow {
 TEST(CliDemo, SolvesTheHandheldShotToTheTargets) {
   const fs::path dir = fs::path(PT_BINARY_DIR) / "test_scratch" / "cli_demo";
   fs::remove_all(dir);
-  fs::create_directories(dir);
+  fs::create_directories(dir / "run");
+  std::ofstream(dir / "run" / "keep") << "a user's file\n";  // must survive (issue 15)
   const std::string out = (dir / "stdout.txt").string();
   const std::string cmd = std::string(PT_BINARY_DIR) + "/pupiltrack demo -q -o " +
                           (dir / "run").string() + " > " + out + " 2>&1";
@@ -47,7 +48,7 @@ TEST(CliDemo, SolvesTheHandheldShotToTheTargets) {
     EXPECT_NE(text.find(needle), std::string::npos) << needle << "\n" << text;
   }
   for (const char* file : {"shot/tracks.csv", "shot/kdi.bin", "solve/camera.csv",
-                           "solve/report.json", "solve/eval.json"}) {
+                           "solve/report.json", "solve/eval.json", "keep"}) {
     EXPECT_TRUE(fs::exists(dir / "run" / file)) << file;
   }
 
@@ -93,3 +94,26 @@ TEST(CliDemo, SolvesTheHandheldShotToTheTargets) {
 }
 
 }  // namespace
+
+// A folder whose shot/ the demo did not write is refused before any work,
+// and nothing in it is removed (issue 15).
+TEST(CliDemo, RefusesAFolderItDidNotWrite) {
+  const fs::path dir = fs::path(PT_BINARY_DIR) / "test_scratch" / "cli_demo_foreign";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "shot");
+  std::ofstream(dir / "shot" / "plate.0001.exr") << "not ours\n";
+  std::ofstream(dir / "notes.txt") << "not ours\n";
+  const std::string out = (dir.parent_path() / "cli_demo_foreign.txt").string();
+  const std::string cmd = std::string(PT_BINARY_DIR) + "/pupiltrack demo -q --output " +
+                          dir.string() + " > " + out + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  std::ifstream f(out);
+  std::stringstream s;
+  s << f.rdbuf();
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) != 0) << s.str();
+  EXPECT_NE(s.str().find("was not written by pupiltrack demo"), std::string::npos) << s.str();
+  EXPECT_TRUE(fs::exists(dir / "shot" / "plate.0001.exr"));
+  EXPECT_TRUE(fs::exists(dir / "notes.txt"));
+  EXPECT_FALSE(fs::exists(dir / "solve"));
+}
+
