@@ -1,5 +1,6 @@
 #include "solver/shot_input.h"
 
+#include <algorithm>
 #include <map>
 #include <unordered_map>
 
@@ -74,6 +75,16 @@ Result<SolverInput> LoadSolverInput(const std::string& shot_dir,
   raw.reserve(table->rows());
   std::map<long long, int> count;
   int unknown_frame = 0;
+  // Screening (issue 15): a position more than kOutsideMarginPx outside the
+  // image is not used (counted, the first line named); one further out than
+  // the image's own size is an error (wrong units or a corrupt file: u = 1e300
+  // made Ceres start at an infinite cost); a (frame, track) pair twice is an
+  // error naming both lines.
+  constexpr double kOutsideMarginPx = 2.0;
+  const double W = in.manifest.width, H = in.manifest.height;
+  int outside = 0;
+  int first_outside_line = 0;
+  std::map<std::pair<long long, long long>, int> seen;  // (frame, track) -> line
   for (size_t r = 0; r < table->rows(); ++r) {
     auto fr = table->GetInt(r, "frame");
     if (!fr.ok()) return Result<SolverInput>::Fail(fr.error());
@@ -83,6 +94,28 @@ Result<SolverInput> LoadSolverInput(const std::string& shot_dir,
     if (!u.ok()) return Result<SolverInput>::Fail(u.error());
     auto v = table->GetDouble(r, "v");
     if (!v.ok()) return Result<SolverInput>::Fail(v.error());
+    const int line = table->line(r);
+    const auto dup = seen.emplace(std::make_pair(*fr, *tr), line);
+    if (!dup.second) {
+      return Result<SolverInput>::Fail(tracks_path + ": line " + std::to_string(line) +
+                                       ": frame " + std::to_string(*fr) + ", track " +
+                                       std::to_string(*tr) + " already given at line " +
+                                       std::to_string(dup.first->second));
+    }
+    if (W > 0 && H > 0) {
+      const double du = std::max(-0.5 - *u, *u - (W - 0.5));
+      const double dv = std::max(-0.5 - *v, *v - (H - 0.5));
+      if (du > W || dv > H) {
+        return Result<SolverInput>::Fail(
+            tracks_path + ": line " + std::to_string(line) + ": (u, v) = (" + std::to_string(*u) +
+            ", " + std::to_string(*v) + ") px is far outside the " + std::to_string(int(W)) + "x" +
+            std::to_string(int(H)) + " image (wrong units or a damaged file?)");
+      }
+      if (du > kOutsideMarginPx || dv > kOutsideMarginPx) {
+        if (outside++ == 0) first_outside_line = line;
+        continue;
+      }
+    }
     const auto it = frame_index.find(*fr);
     if (it == frame_index.end()) {
       ++unknown_frame;
@@ -90,6 +123,12 @@ Result<SolverInput> LoadSolverInput(const std::string& shot_dir,
     }
     raw.push_back({it->second, *tr, Eigen::Vector2d(*u, *v)});
     ++count[*tr];
+  }
+  if (outside > 0) {
+    in.warnings.push_back(tracks_path + ": " + std::to_string(outside) +
+                          " observations more than " + std::to_string(int(kOutsideMarginPx)) +
+                          " px outside the image (not used; the first at line " +
+                          std::to_string(first_outside_line) + ")");
   }
   if (unknown_frame > 0) {
     in.warnings.push_back(tracks_path + ": " + std::to_string(unknown_frame) +

@@ -62,5 +62,72 @@ TEST(ShotInput, MissingTracksPathIsNamed) {
   EXPECT_NE(r.error().find(opt.tracks_path), std::string::npos) << r.error();
 }
 
+// The sample shot's tracks.csv with one data row replaced or appended
+// (issue 15: input screening); returns the path of the copy.
+std::string EditedTracks(const std::string& name, int replace_row, const std::string& row_text) {
+  const std::string dir = std::string(PT_BINARY_DIR) + "/test_scratch/solver_shot_input";
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/" + name;
+  std::ifstream in(kShot + "/tracks.csv");
+  std::ofstream out(path);
+  std::string line;
+  for (int row = 0; std::getline(in, line); ++row) {  // row 0: the header
+    out << (row == replace_row ? row_text : line) << "\n";
+  }
+  if (replace_row < 0) out << row_text << "\n";
+  return path;
+}
+
+std::string Row(int row) {
+  std::ifstream in(kShot + "/tracks.csv");
+  std::string line;
+  for (int r = 0; r <= row; ++r) std::getline(in, line);
+  return line;
+}
+
+TEST(ShotInput, AbsurdCoordinateIsAnErrorNamingTheLine) {
+  std::istringstream r5(Row(5));
+  std::string frame, track;
+  std::getline(r5, frame, ',');
+  std::getline(r5, track, ',');
+  SolverInputOptions opt;
+  opt.tracks_path = EditedTracks("absurd.csv", 5, frame + "," + track + ",1e300,400.0");
+  auto r = LoadSolverInput(kShot, opt);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().find("line 6"), std::string::npos) << r.error();  // header is line 1
+  EXPECT_NE(r.error().find("far outside"), std::string::npos) << r.error();
+}
+
+TEST(ShotInput, OutsideTheImageIsDroppedAndCounted) {
+  auto all = LoadSolverInput(kShot);
+  ASSERT_TRUE(all.ok()) << all.error();
+  std::istringstream r5(Row(5));
+  std::string frame, track;
+  std::getline(r5, frame, ',');
+  std::getline(r5, track, ',');
+  const int W = all->manifest.width;
+  SolverInputOptions opt;
+  opt.tracks_path =
+      EditedTracks("outside.csv", 5, frame + "," + track + "," + std::to_string(W + 10) + ",400.0");
+  auto r = LoadSolverInput(kShot, opt);
+  ASSERT_TRUE(r.ok()) << r.error();
+  EXPECT_EQ(r->observations.size() + 1, all->observations.size());
+  bool warned = false;
+  for (const auto& w : r->warnings) {
+    warned = warned || (w.find("1 observations more than 2 px outside the image") !=
+                            std::string::npos &&
+                        w.find("line 6") != std::string::npos);
+  }
+  EXPECT_TRUE(warned);
+}
+
+TEST(ShotInput, DuplicateFrameTrackIsAnErrorNamingBothLines) {
+  SolverInputOptions opt;
+  opt.tracks_path = EditedTracks("duplicate.csv", -1, Row(3));
+  auto r = LoadSolverInput(kShot, opt);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().find("already given at line 4"), std::string::npos) << r.error();
+}
+
 }  // namespace
 }  // namespace pt
