@@ -106,6 +106,11 @@ void Setup(CLI::App& app) {
     }
     opt.tracks_path = args->tracks;
     namespace fs = std::filesystem;
+    {
+      // The output folder before any work (issue 15).
+      const auto ps = pt::PrepareOutputFolder(args->out);
+      if (!ps.ok()) pt::cli::Fail("solve", ps.error(), 1);
+    }
     bool tracked = false;
     pt::tracker::TrackOptions topt;
     std::vector<pt::tracker::TrackObservation> first_pass;
@@ -170,13 +175,18 @@ void Setup(CLI::App& app) {
                 << sp->stats.merged_tracks << " tracks merged into older ids; first solve RMS "
                 << std::setprecision(4) << rms1 << " px, " << points1 << " points\n";
     }
-    const auto st = pt::WriteSolveOutputs(args->out, input, res.value(), opt);
-    if (!st.ok()) pt::cli::Fail("solve", st.error(), 1);
-    const std::string chan = (std::filesystem::path(args->out) / "nuke.chan").string();
-    const auto cs = pt::ExportNukeChan(args->shot,
-                                       (std::filesystem::path(args->out) / "camera.csv").string(),
-                                       chan);
-    if (!cs.ok()) pt::cli::Fail("solve", cs.error(), 1);
+    {
+      // camera.csv, points.csv, report.json and nuke.chan as one set: all
+      // renamed into place when all are written (issue 15).
+      pt::OutputSet set(args->out);
+      const auto st = pt::WriteSolveOutputsTo(&set, input, res.value(), opt);
+      if (!st.ok()) pt::cli::Fail("solve", st.error(), 1);
+      const std::string camera_tmp = set.TempPath("camera.csv");
+      const auto cs = pt::ExportNukeChan(args->shot, camera_tmp, set.TempPath("nuke.chan"));
+      if (!cs.ok()) pt::cli::Fail("solve", cs.error(), 1);
+      const auto cm = set.Commit();
+      if (!cm.ok()) pt::cli::Fail("solve", cm.error(), 1);
+    }
     const auto& r = res.value();
     int solved = 0;
     for (const auto& f : r.frames) solved += f.solved ? 1 : 0;

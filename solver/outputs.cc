@@ -1,5 +1,6 @@
 #include "solver/outputs.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -189,16 +190,62 @@ Status WriteReportJson(const std::string& path, const SolverInput& in, const Sol
   return WriteText(path, j.dump(1) + "\n");
 }
 
-Status WriteSolveOutputs(const std::string& out_dir, const SolverInput& in, const SolveResult& res,
-                         const SolveOptions& opt) {
+OutputSet::~OutputSet() {
+  if (committed_) return;
   std::error_code ec;
+  for (const auto& n : names_) std::filesystem::remove(ShotPath(dir_, n + ".partial"), ec);
+}
+
+std::string OutputSet::TempPath(const std::string& name) {
+  if (std::find(names_.begin(), names_.end(), name) == names_.end()) names_.push_back(name);
+  return ShotPath(dir_, name + ".partial");
+}
+
+Status OutputSet::Commit() {
+  const std::string marker = ShotPath(dir_, kIncompleteMarker);
+  std::string list = "pupiltrack: renaming a complete output set; if this file stays, the run "
+                     "stopped between renames and these files may be of two runs:\n";
+  for (const auto& n : names_) list += n + "\n";
+  Status st = WriteText(marker, list);
+  if (!st.ok()) return st;
+  for (const auto& n : names_) {
+    std::error_code ec;
+    std::filesystem::rename(ShotPath(dir_, n + ".partial"), ShotPath(dir_, n), ec);
+    if (ec) return Status::Fail(ShotPath(dir_, n) + ": cannot rename into place: " + ec.message());
+  }
+  std::error_code ec;
+  std::filesystem::remove(marker, ec);
+  committed_ = true;
+  return Status::Ok();
+}
+
+Status PrepareOutputFolder(const std::string& out_dir) {
+  std::error_code ec;
+  if (std::filesystem::exists(out_dir, ec) && !std::filesystem::is_directory(out_dir, ec)) {
+    return Status::Fail(out_dir + ": output folder exists and is not a folder");
+  }
   std::filesystem::create_directories(out_dir, ec);
   if (ec) return Status::Fail(out_dir + ": cannot create folder: " + ec.message());
-  Status s = WriteCameraCsv(ShotPath(out_dir, "camera.csv"), in, res);
+  return Status::Ok();
+}
+
+Status WriteSolveOutputsTo(OutputSet* set, const SolverInput& in, const SolveResult& res,
+                           const SolveOptions& opt) {
+  Status s = WriteCameraCsv(set->TempPath("camera.csv"), in, res);
   if (!s.ok()) return s;
-  s = WritePointsCsv(ShotPath(out_dir, "points.csv"), in, res);
+  s = WritePointsCsv(set->TempPath("points.csv"), in, res);
   if (!s.ok()) return s;
-  return WriteReportJson(ShotPath(out_dir, "report.json"), in, res, opt);
+  return WriteReportJson(set->TempPath("report.json"), in, res, opt);
+}
+
+Status WriteSolveOutputs(const std::string& out_dir, const SolverInput& in, const SolveResult& res,
+                         const SolveOptions& opt) {
+  Status s = PrepareOutputFolder(out_dir);
+  if (!s.ok()) return s;
+  OutputSet set(out_dir);
+  s = WriteSolveOutputsTo(&set, in, res, opt);
+  if (!s.ok()) return s;
+  return set.Commit();
 }
 
 }  // namespace pt

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "core/result.h"
 #include "solver/solve.h"
@@ -21,7 +22,37 @@ Status WriteCameraCsv(const std::string& path, const SolverInput& input, const S
 Status WritePointsCsv(const std::string& path, const SolverInput& input, const SolveResult& res);
 Status WriteReportJson(const std::string& path, const SolverInput& input, const SolveResult& res,
                        const SolveOptions& options);
-// Creates `out_dir` if needed and writes the three files.
+// A set of output files written under temporary names and renamed when all
+// are complete (issue 15): TempPath(name) = DIR/name.partial, the name
+// registered; Commit() writes DIR/.pupiltrack_incomplete (listing the set),
+// renames every file to its name and removes the marker. A run killed while
+// writing leaves the previous complete set untouched; one killed while
+// renaming leaves the marker. An uncommitted set removes its own .partial
+// files when destroyed; nothing else in DIR is ever touched.
+class OutputSet {
+ public:
+  explicit OutputSet(std::string dir) : dir_(std::move(dir)) {}
+  OutputSet(const OutputSet&) = delete;
+  OutputSet& operator=(const OutputSet&) = delete;
+  ~OutputSet();
+  std::string TempPath(const std::string& name);
+  Status Commit();
+  static constexpr const char* kIncompleteMarker = ".pupiltrack_incomplete";
+
+ private:
+  std::string dir_;
+  std::vector<std::string> names_;
+  bool committed_ = false;
+};
+
+// Checks that `out_dir` is usable before any work: creates it if needed;
+// fails (naming it) when it is a file or cannot be created.
+Status PrepareOutputFolder(const std::string& out_dir);
+
+// The three files into `set` (temporary names; the caller commits).
+Status WriteSolveOutputsTo(OutputSet* set, const SolverInput& input, const SolveResult& res,
+                           const SolveOptions& options);
+// Creates `out_dir` if needed and writes the three files as one OutputSet.
 Status WriteSolveOutputs(const std::string& out_dir, const SolverInput& input,
                          const SolveResult& res, const SolveOptions& options);
 
