@@ -6,12 +6,14 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <sstream>
 #include <stdexcept>
 
 #include "ceres/ceres.h"
 #include "core/frames.h"
 #include "imu/preintegration_factor.h"
 #include "lie/so3.h"
+#include "solver/gyro_bias_init.h"
 #include "solver/ordering.h"
 #include "solver/residuals.h"
 
@@ -892,6 +894,139 @@ bool VisionSeed::Run(const std::vector<Mat3>& chain, std::vector<Mat3>* R, std::
   return true;
 }
 
+
+// ---------------------------------------------------------------------------
+// Gyro bias from the vision (solver/gyro_bias_init.h).
+
+// Observations of every frame sorted by landmark (rays.ok only).
+std::vector<std::vector<int>> ObsByFrameSorted(const SolverInput& in, const Rays& rays) {
+  std::vector<std::vector<int>> of(in.frames.size());
+  for (size_t i = 0; i < in.observations.size(); ++i) {
+    if (rays.ok[i]) of[in.observations[i].frame_index].push_back(int(i));
+  }
+  for (auto& v : of) {
+    std::sort(v.begin(), v.end(), [&](int a, int b) {
+      return in.observations[a].landmark_index < in.observations[b].landmark_index;
+    });
+  }
+  return of;
+}
+
+// Body-frame bearings of the tracks common to frames a and b.
+void CommonBearings(const SolverInput& in, const Rays& rays,
+                    const std::vector<std::vector<int>>& of, int a, int b, std::vector<Vec3>* da,
+                    std::vector<Vec3>* db) {
+  da->clear();
+  db->clear();
+  const auto& A = of[a];
+  const auto& B = of[b];
+  size_t i = 0, j = 0;
+  while (i < A.size() && j < B.size()) {
+    const int la = in.observations[A[i]].landmark_index;
+    const int lb = in.observations[B[j]].landmark_index;
+    if (la < lb) {
+      ++i;
+    } else if (lb < la) {
+      ++j;
+    } else {
+      da->push_back(rays.d_B[A[i]]);
+      db->push_back(rays.d_B[B[j]]);
+      ++i;
+      ++j;
+    }
+  }
+}
+
+// Visual relative rotations of consecutive frames (gyro_bias_init.h):
+// R_ab from the epipolar pose (EpipolarCost, Huber 3, rotation started at the
+// gyro's R_guess[a]^T R_guess[b], the baseline at the linear solution for it)
+// when the median bearing angle left after the pair's Wahba rotation is at
+// least min_parallax_rad, the Wahba rotation (two reweighting rounds, as
+// ChainWahba) otherwise. A refined rotation more than 5 deg from the gyro's
+// guess is dropped (a wrong basin; the gyro bias cannot do that in a frame).
+// sigma_rad: Wahba sqrt(2) sigma_ang / sqrt(n), the epipolar pose 3x that
+// (the rotation shares the information with the baseline); sigma_ang =
+// sigma_px / f_px. frame_still[k]: the median bearing change from k to k+1
+// (no rotation removed) is below still_angle_rad.
+std::vector<RelativeRotation> VisualRelativeRotations(const SolverInput& in, const Rays& rays,
+                                                      const std::vector<Mat3>& R_guess,
+                                                      double sigma_px, double min_parallax_rad,
+                                                      double still_angle_rad,
+                                                      std::vector<bool>* frame_still) {
+  const int nf = int(in.frames.size());
+  const auto of = ObsByFrameSorted(in, rays);
+  std::vector<RelativeRotation> out;
+  frame_still->assign(std::max(0, nf - 1), false);
+  std::vector<Vec3> da, db;
+  // Strides 1, 2, 4, 8: the bias's signal grows with the pair's span, the
+  // pair's vision error does not (mid_flight cut: stride 1 alone left b_g
+  // 0.010 rad/s off, 1-8 within 6e-4).
+  for (int stride : {1, 2, 4, 8}) {
+  for (int a = 0; a + stride < nf; ++a) {
+    const int b = a + stride;
+    CommonBearings(in, rays, of, a, b, &da, &db);
+    const size_t n = da.size();
+    if (n < 20) continue;
+    if (stride == 1) {
+      std::vector<double> moved(n);
+      for (size_t m = 0; m < n; ++m) moved[m] = std::acos(std::clamp(da[m].dot(db[m]), -1.0, 1.0));
+      (*frame_still)[a] = Median(moved) < still_angle_rad;
+    }
+    std::vector<double> w(n, 1.0), ang(n);
+    Mat3 Rw = Mat3::Identity();
+    for (int round = 0; round < 3; ++round) {
+      Rw = WahbaRotation(da, db, w);
+      for (size_t m = 0; m < n; ++m) ang[m] = std::acos(std::clamp(da[m].dot(Rw * db[m]), -1.0, 1.0));
+      if (round == 2) break;
+      const double thr = 3.0 * std::max(Median(ang), 1e-6);
+      for (size_t m = 0; m < n; ++m) w[m] = ang[m] <= thr ? 1.0 : 0.0;
+    }
+    const double parallax = Median(ang);
+    const double f_px = 0.5 * (in.cameras[a].f_px() + in.cameras[b].f_px());
+    const double sigma_ang = sigma_px / f_px;
+    RelativeRotation rr;
+    rr.a = a;
+    rr.b = b;
+    rr.sigma_rad = std::sqrt(2.0) * sigma_ang / std::sqrt(double(n));
+    const Mat3 R0 = R_guess[a].transpose() * R_guess[b];
+    if (parallax < min_parallax_rad) {
+      rr.R_ab = Rw;
+    } else {
+      Mat3 M = Mat3::Zero();
+      for (size_t m = 0; m < n; ++m) {
+        const Vec3 q = da[m].cross(R0 * db[m]);
+        if (q.norm() > 1e-12) M += q.normalized() * q.normalized().transpose();
+      }
+      Eigen::SelfAdjointEigenSolver<Mat3> es(M);
+      Vec3 phi = Vec3::Zero(), t = es.eigenvectors().col(0).normalized();
+      ceres::Problem::Options popt;
+      popt.loss_function_ownership = ceres::TAKE_OWNERSHIP;
+      ceres::Problem problem(popt);
+      for (size_t m = 0; m < n; ++m) {
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<EpipolarCost, 1, 3, 3>(
+                                     new EpipolarCost{R0, da[m], db[m], 1.0 / sigma_ang}),
+                                 new ceres::HuberLoss(3.0), phi.data(), t.data());
+      }
+      problem.SetManifold(t.data(), new ceres::SphereManifold<3>);
+      ceres::Solver::Options so;
+      so.linear_solver_type = ceres::DENSE_QR;
+      so.max_num_iterations = 30;
+      so.logging_type = ceres::SILENT;
+      so.num_threads = 1;
+      ceres::Solver::Summary summary;
+      ceres::Solve(so, &problem, &summary);
+      LogCeresSummary("init: pair rotation", summary);
+      if (!summary.IsSolutionUsable() || phi.norm() > 5.0 * M_PI / 180.0) continue;
+      rr.R_ab = R0 * SO3d::exp(phi).matrix();
+      rr.sigma_rad *= 3.0;
+      rr.epipolar = true;
+    }
+    out.push_back(rr);
+  }
+  }
+  return out;
+}
+
 }  // namespace
 
 Eigen::Matrix3d WahbaRotation(const std::vector<Eigen::Vector3d>& a,
@@ -959,60 +1094,50 @@ void AddDepthPriors(const std::vector<bool>& has_point, double d0, std::vector<d
   }
 }
 
-}  // namespace
+// One pass of stages A-C from the rotations in sol->R (IMU-aided: the gyro
+// chain of `win`; vision only: the Wahba chain, refined by the seed and
+// stage A). Fills sol (rotations, positions, velocities, inverse depths,
+// gravity, accelerometer bias) and rep's stage figures and warnings.
+struct InitSolution {
+  std::vector<Mat3> R;
+  std::vector<Vec3> p, v;
+  std::vector<double> rho;
+  Vec3 g_G = Vec3(0, 0, -kGravity), ba = Vec3::Zero(), bg = Vec3::Zero();
+  InitReport rep;
+};
 
-Status InitializeStates(const SolverInput& input, const SolveOptions& options, SolveState* state,
-                        InitReport* report) {
+Status RunStages(const SolverInput& input, const SolveOptions& options, const Rays& rays,
+                 const std::vector<bool>& has_point, const std::vector<int>& nobs_frame,
+                 const FrameWindows& win, const GyroChain& chain, InitSolution* sol) {
   const bool imu = options.use_imu;
-  if (imu && !input.has_imu) {
-    return Status::Fail("initialisation: the shot has no inertial stream (kdi.bin); use --no-imu");
-  }
   const int nf = int(input.frames.size());
   const int nl = int(input.track_ids.size());
-  if (nf < 2) return Status::Fail("initialisation: fewer than 2 frames");
   const double sigma = options.noise_px > 0 ? options.noise_px : options.initial_noise_px;
   const double d0 = options.default_depth_m;
-  const Rays rays = BodyRays(input);
-
-  std::vector<int> nobs_frame(nf, 0);
-  std::vector<bool> has_point(nl, false);
-  ForEachConstraint(input, rays, [&](size_t, int j, int kf, int k) {
-    has_point[j] = true;
-    ++nobs_frame[k];
-    ++nobs_frame[kf];
-  });
-
-  // Gyro rotations at b_g = 0, td = 0 (both are estimated by the full
-  // solve; an earlier stage-A estimate of them from vision alone ran away on
-  // the handheld_48 sample shot: b_g 0.07 rad/s, ray RMS 6 px).
-  FrameWindows win;
-  GyroChain chain;
-  std::vector<Mat3> R;
-  if (imu) {
-    win = PreintegrateFrameWindows(input, options.imu_noise, 0.0);
-    chain = ChainGyro(win, nf);
-    if (chain.windows == 0) {
-      return Status::Fail("initialisation: no frame-to-frame window is covered by the IMU samples");
-    }
-    R = chain.R;
-  } else {
-    R = ChainWahba(input, rays, &report->warnings);
-  }
-
+  InitReport* rep = &sol->rep;
+  std::vector<Mat3>& R = sol->R;
+  sol->p.assign(nf, Vec3::Zero());
+  sol->rho.assign(nl, 1.0 / d0);
+  sol->v.assign(nf, Vec3::Zero());
+  std::vector<Vec3>& p = sol->p;
+  std::vector<double>& rho = sol->rho;
+  std::vector<Vec3>& v = sol->v;
+  Vec3& ba = sol->ba;
+  Vec3& g_G = sol->g_G;
+  ba.setZero();
+  g_G = Vec3(0, 0, -kGravity);
   // Stage A: vision structure (rotations fixed, or per-frame rotation
   // corrections without the IMU).
-  std::vector<Vec3> p(nf, Vec3::Zero());
-  std::vector<double> rho(nl, 1.0 / d0);
   std::vector<Vec3> phi(nf, Vec3::Zero());
   if (!imu) {
     std::string how;
     VisionSeed seed(input, rays, sigma, options);
     const std::vector<Mat3> chain = R;
     if (seed.Run(chain, &R, &p, &rho, d0, &how)) {
-      report->vision_seed = "incremental: " + how;
+      rep->vision_seed = "incremental: " + how;
     } else {
-      report->vision_seed = "rotation only: " + how;
-      report->warnings.push_back("--no-imu init: " + how +
+      rep->vision_seed = "rotation only: " + how;
+      rep->warnings.push_back("--no-imu init: " + how +
                                  "; positions seeded at zero (rotation-only seed)");
     }
   }
@@ -1063,11 +1188,8 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
       for (int k = 0; k < nf; ++k) R[k] = R[k] * SO3d::exp(phi[k]).matrix();
     }
   }
-  report->vision_rms_px = RayRmsPx(input, rays, R, p, rho, 20.0);
+  rep->vision_rms_px = RayRmsPx(input, rays, R, p, rho, 20.0);
 
-  Vec3 ba = Vec3::Zero();
-  Vec3 g_G = Vec3(0, 0, -kGravity);
-  std::vector<Vec3> v(nf, Vec3::Zero());
   if (imu) {
     // Stage B: inertial alignment of the up-to-scale vision positions.
     std::vector<double> depths;
@@ -1144,15 +1266,15 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
       if (summary.termination_type == ceres::FAILURE) {
         return Status::Fail("initialisation (inertial alignment): " + summary.message);
       }
-      if (phase == 0) report->gravity_norm = g_G.norm();
+      if (phase == 0) rep->gravity_norm = g_G.norm();
     }
     if (!(scale > 1e-3) || !std::isfinite(scale)) {
-      report->warnings.push_back("init: inertial alignment found no positive scale (" +
+      rep->warnings.push_back("init: inertial alignment found no positive scale (" +
                                  std::to_string(scale) + "); the vision scale is kept");
       scale = 1.0;
     }
     const double s = scale;
-    report->scale = s;
+    rep->scale = s;
     // Scaled vision solution; frames without a tie take the aligned values.
     for (int k = 0; k < nf; ++k) p[k] = in_b[k] ? pb[k] : Vec3(s * p[k]);
     for (int j = 0; j < nl; ++j) rho[j] /= s;
@@ -1200,14 +1322,14 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
     ceres::Solver::Summary js;
     ceres::Solve(jo, &joint, &js);
     LogCeresSummary("init: joint stage C", js);
-    report->joint_rms_px = RayRmsPx(input, rays, R, p, rho, 20.0);
+    rep->joint_rms_px = RayRmsPx(input, rays, R, p, rho, 20.0);
     const bool bad = js.termination_type == ceres::FAILURE || !g_G.allFinite() ||
-                     report->joint_rms_px > 1.5 * report->vision_rms_px + 0.5 * sigma;
+                     rep->joint_rms_px > 1.5 * rep->vision_rms_px + 0.5 * sigma;
     if (bad) {
-      report->joint_rejected = true;
-      report->warnings.push_back(
+      rep->joint_rejected = true;
+      rep->warnings.push_back(
           "init: joint visual-inertial refinement rejected (ray RMS " +
-          std::to_string(report->joint_rms_px) + " px vs " + std::to_string(report->vision_rms_px) +
+          std::to_string(rep->joint_rms_px) + " px vs " + std::to_string(rep->vision_rms_px) +
           " px after the vision stage); using the inertial alignment");
       p = pB;
       v = vB;
@@ -1216,6 +1338,222 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
       rho = rhoB;
     }
   }
+  return Status::Ok();
+}
+
+struct GyroCandidate {
+  std::string source;
+  Vec3 b_g = Vec3::Zero();
+};
+
+// The gyro-bias candidates (gyro_bias_init.h), in the order they are tried:
+// 1. "vision": the least squares on the visual relative rotations of
+//    consecutive frames, linearised at the static estimate (or zero),
+//    re-preintegrated at the result and solved again (twice); kept if it
+//    solved with at least min_pairs pairs and its 1-sigma (largest axis) is
+//    below 0.01 rad/s.
+// 2. "static": the mean gyro over the longest static stretch (image still:
+//    median bearing change per frame below 3 sigma / f; gyro spread about its
+//    mean below 0.1 rad/s; at least 1 s).
+// 3. "zero": the former init.
+std::vector<GyroCandidate> GyroBiasCandidates(const SolverInput& input, const SolveOptions& options,
+                                              const Rays& rays, const FrameWindows& win0,
+                                              const GyroChain& chain0, InitReport* report) {
+  const int nf = int(input.frames.size());
+  const double sigma = options.noise_px > 0 ? options.noise_px : options.initial_noise_px;
+  double f_px = 0;
+  for (int k = 0; k < nf; ++k) f_px += input.cameras[k].f_px();
+  f_px /= std::max(1, nf);
+  const double sigma_ang = sigma / f_px;
+  const double min_parallax = std::max(10.0 * sigma_ang, 0.05 * M_PI / 180.0);
+  std::vector<bool> still;
+  const std::vector<RelativeRotation> rel =
+      VisualRelativeRotations(input, rays, chain0.R, sigma, min_parallax, 3.0 * sigma_ang, &still);
+
+  StaticOptions so;
+  so.still_angle_rad = 3.0 * sigma_ang;
+  std::vector<int64_t> t_ns(nf);
+  for (int k = 0; k < nf; ++k) t_ns[k] = input.frames[k].poll_ns;
+  const StaticStretch st = DetectStaticStretch(still, t_ns, input.imu.gyro, input.imu.accel, so);
+  std::vector<GyroCandidate> out;
+  Vec3 b_lin = Vec3::Zero();
+  if (st.found) {
+    report->static_found = true;
+    report->static_first = input.frames[st.first].frame;
+    report->static_last = input.frames[st.last].frame;
+    report->gyro_bias_static = st.mean_gyro;
+    b_lin = st.mean_gyro;
+  }
+  GyroBiasOptions go;
+  go.gyro_noise_density = options.imu_noise.gyro_noise_density.maxCoeff();
+  go.td_prior_sigma_s = options.td_prior_sigma_s;
+  FrameWindows w = win0;
+  if (!b_lin.isZero()) {
+    w = PreintegrateFrameWindows(input, options.imu_noise, 0.0,
+                                 std::vector<std::array<double, 6>>(
+                                     nf, {0, 0, 0, b_lin[0], b_lin[1], b_lin[2]}));
+  }
+  GyroBiasEstimate est;
+  for (int it = 0; it < 3; ++it) {
+    est = EstimateGyroBias(w.pim, w.valid, rel, b_lin, go);
+    if (!est.ok || it == 2) break;
+    b_lin = est.b_g;
+    w = PreintegrateFrameWindows(input, options.imu_noise, 0.0,
+                                 std::vector<std::array<double, 6>>(
+                                     nf, {0, 0, 0, b_lin[0], b_lin[1], b_lin[2]}));
+  }
+  if (est.ok) {
+    report->gyro_bias_vision = est.b_g;
+    report->gyro_bias_vision_sigma =
+        std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Mat3>(est.cov).eigenvalues()[2]));
+    report->td_vision_s = est.td_s;
+    report->gyro_bias_pairs = est.pairs_used;
+    report->gyro_bias_rms_rad = est.rms_rad;
+    if (report->gyro_bias_vision_sigma < 0.01) out.push_back({"vision", est.b_g});
+  } else {
+    report->attempts.push_back("vision gyro bias not estimated: " + est.why);
+  }
+  if (st.found) out.push_back({"static", st.mean_gyro});
+  out.push_back({"zero", Vec3::Zero()});
+  return out;
+}
+
+// Plausibility of an inertial alignment (vi_init.h): the unconstrained
+// linear |g| within 1 m/s^2 of 9.80665, |b_a| <= 0.5 m/s^2 (beyond a MEMS
+// accelerometer's turn-on range), the ray RMS of the kept stage (C, or A
+// where C was rejected) within 4 track-noise sigmas. score: the sum of the
+// three ratios to their bounds (the least implausible when none passes).
+bool PlausibleAlignment(const InitReport& rep, const Vec3& ba, double sigma, std::string* why,
+                        double* score) {
+  const double dg = std::abs(rep.gravity_norm - kGravity);
+  const double rms = rep.joint_rejected || rep.joint_rms_px <= 0 ? rep.vision_rms_px
+                                                                  : rep.joint_rms_px;
+  *score = dg / 1.0 + ba.norm() / 0.5 + rms / (4.0 * sigma);
+  std::ostringstream m;
+  if (!(dg <= 1.0)) m << "|g| off by " << dg << " m/s^2; ";
+  if (!(ba.norm() <= 0.5)) m << "|b_a| " << ba.norm() << " m/s^2 beyond 0.5; ";
+  if (!(rms <= 4.0 * sigma)) m << "ray RMS " << rms << " px beyond 4 sigma; ";
+  *why = m.str();
+  if (!why->empty()) why->resize(why->size() - 2);
+  return why->empty();
+}
+
+}  // namespace
+
+Status InitializeStates(const SolverInput& input, const SolveOptions& options, SolveState* state,
+                        InitReport* report) {
+  const bool imu = options.use_imu;
+  if (imu && !input.has_imu) {
+    return Status::Fail("initialisation: the shot has no inertial stream (kdi.bin); use --no-imu");
+  }
+  const int nf = int(input.frames.size());
+  const int nl = int(input.track_ids.size());
+  if (nf < 2) return Status::Fail("initialisation: fewer than 2 frames");
+  const double sigma = options.noise_px > 0 ? options.noise_px : options.initial_noise_px;
+  const Rays rays = BodyRays(input);
+
+  std::vector<int> nobs_frame(nf, 0);
+  std::vector<bool> has_point(nl, false);
+  ForEachConstraint(input, rays, [&](size_t, int j, int kf, int k) {
+    has_point[j] = true;
+    ++nobs_frame[k];
+    ++nobs_frame[kf];
+  });
+
+  // Gyro rotations. The gyro bias first (gyro_bias_init.h): candidates from
+  // the visual relative rotations of consecutive frames, from a static
+  // stretch, and zero (the former init); stages A-C are run from each in
+  // turn until the alignment is plausible (PlausibleAlignment). td = 0
+  // throughout (the full solve estimates it).
+  InitSolution sol;
+  GyroChain chain;
+  if (imu) {
+    const FrameWindows win0 = PreintegrateFrameWindows(input, options.imu_noise, 0.0);
+    const GyroChain chain0 = ChainGyro(win0, nf);
+    if (chain0.windows == 0) {
+      return Status::Fail("initialisation: no frame-to-frame window is covered by the IMU samples");
+    }
+    const std::vector<GyroCandidate> cands =
+        GyroBiasCandidates(input, options, rays, win0, chain0, report);
+    bool have = false;
+    double best_score = std::numeric_limits<double>::infinity();
+    for (const GyroCandidate& c : cands) {
+      const FrameWindows w =
+          c.b_g.isZero() ? win0
+                         : PreintegrateFrameWindows(input, options.imu_noise, 0.0,
+                                                    std::vector<std::array<double, 6>>(
+                                                        nf, {0, 0, 0, c.b_g[0], c.b_g[1], c.b_g[2]}));
+      const GyroChain gc = ChainGyro(w, nf);
+      InitSolution s;
+      s.R = gc.R;
+      s.bg = c.b_g;
+      const Status st = RunStages(input, options, rays, has_point, nobs_frame, w, gc, &s);
+      if (!st.ok()) {
+        report->attempts.push_back(c.source + ": " + st.error());
+        continue;
+      }
+      std::string why;
+      double score = 0;
+      const bool ok = PlausibleAlignment(s.rep, s.ba, sigma, &why, &score);
+      std::ostringstream line;
+      line << c.source << " b_g (" << c.b_g.transpose() << ") rad/s: |g| " << s.rep.gravity_norm
+           << " m/s^2, |b_a| " << s.ba.norm() << " m/s^2, ray RMS " << s.rep.vision_rms_px
+           << " / " << s.rep.joint_rms_px << " px: " << (ok ? "plausible" : why);
+      report->attempts.push_back(line.str());
+      if (ok || score < best_score) {
+        best_score = score;
+        sol = std::move(s);
+        sol.rep.plausible = ok;
+        report->gyro_bias_source = c.source;
+        chain = gc;
+        have = true;
+      }
+      if (ok) break;
+    }
+    if (options.progress) {
+      std::ostringstream m;
+      m << "init: gyro bias from the vision (" << report->gyro_bias_vision.transpose()
+        << ") rad/s, sigma " << report->gyro_bias_vision_sigma << ", " << report->gyro_bias_pairs
+        << " frame pairs, td " << report->td_vision_s * 1e3 << " ms, rms " << report->gyro_bias_rms_rad;
+      if (report->static_found) {
+        m << "; static frames " << report->static_first << "-" << report->static_last
+          << ", mean gyro (" << report->gyro_bias_static.transpose() << ")";
+      }
+      options.progress(m.str());
+      for (const auto& a : report->attempts) options.progress("init: " + a);
+    }
+    if (!have) return Status::Fail("initialisation: " + report->attempts.back());
+    if (!sol.rep.plausible) {
+      report->warnings.push_back(
+          "init: no gyro-bias candidate gave a plausible inertial alignment (" +
+          report->attempts.back() + "); the solve starts from the least implausible one (" +
+          report->gyro_bias_source + ") and its result is suspect");
+    }
+  } else {
+    sol.R = ChainWahba(input, rays, &report->warnings);
+    const Status st = RunStages(input, options, rays, has_point, nobs_frame, FrameWindows{},
+                                GyroChain{}, &sol);
+    if (!st.ok()) return st;
+  }
+  {
+    // The kept attempt's stage figures into the report (the gyro-bias fields
+    // and the attempts stay).
+    const InitReport& r = sol.rep;
+    report->gravity_norm = r.gravity_norm;
+    report->vision_rms_px = r.vision_rms_px;
+    report->joint_rms_px = r.joint_rms_px;
+    report->scale = r.scale;
+    report->joint_rejected = r.joint_rejected;
+    report->vision_seed = r.vision_seed;
+    report->plausible = r.plausible;
+    report->gyro_bias = sol.bg;
+    for (const auto& w : r.warnings) report->warnings.push_back(w);
+  }
+  std::vector<Mat3>& R = sol.R;
+  std::vector<Vec3>& p = sol.p;
+  std::vector<Vec3>& v = sol.v;
+  std::vector<double>& rho = sol.rho;
+  const Vec3 g_G = sol.g_G, ba = sol.ba, bg = sol.bg;
   report->imu_windows = chain.windows;
   report->uncovered_windows = chain.uncovered;
   report->accel_bias = ba;
@@ -1260,7 +1598,7 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
     for (int i = 0; i < 3; ++i) {
       state->v_W[k][i] = vw[i];
       state->bias[k][i] = ba[i];
-      state->bias[k][3 + i] = 0.0;
+      state->bias[k][3 + i] = bg[i];
     }
   }
   state->points.assign(nl, {});

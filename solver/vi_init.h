@@ -100,6 +100,21 @@ struct InitReport {
   double scale = 0;           // stage-B scale of the vision positions
   Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();  // m/s^2, body
   bool joint_rejected = false;  // stage C failed the quality check
+  // Gyro bias of the init (solver/gyro_bias_init.h): the one the rotations
+  // were integrated with, where it came from ("vision", "static", "zero"),
+  // the vision estimate's 1-sigma (rad/s, largest axis) and the pairs it used.
+  Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();
+  std::string gyro_bias_source = "zero";
+  Eigen::Vector3d gyro_bias_vision = Eigen::Vector3d::Zero();
+  double gyro_bias_vision_sigma = 0;
+  double td_vision_s = 0;  // td estimated with the vision gyro bias (not carried)
+  int gyro_bias_pairs = 0;
+  double gyro_bias_rms_rad = 0;  // RMS misfit of the pairs' rotations after the fit
+  bool static_found = false;  // a static stretch (frames static_first..static_last)
+  long long static_first = 0, static_last = 0;
+  Eigen::Vector3d gyro_bias_static = Eigen::Vector3d::Zero();
+  bool plausible = true;              // the kept alignment passed PlausibleAlignment
+  std::vector<std::string> attempts;  // one line per gyro-bias candidate tried
   std::string vision_seed;       // --no-imu: how the positions were seeded
   std::vector<std::string> warnings;
 };

@@ -1,0 +1,216 @@
+// The init's gyro bias (solver/gyro_bias_init.h; issue 13, docs/solver.md
+// "Initialisation"):
+// - EstimateGyroBias on windows preintegrated from a synthetic gyro stream
+//   with a known large bias (0.08 rad/s on z, plus 0.03 / -0.05 on x / y) and
+//   white noise at the default density, against visual relative rotations
+//   with a known noise: the bias within 4 sigma of the estimator's own
+//   covariance, and that sigma within a factor 2 of the one the noise
+//   predicts;
+// - DetectStaticStretch on a stream at rest then turning;
+// - the euroc_replay mid_flight cut (real IMU, gyro bias 0.076 rad/s): every
+//   frame solved, position RMSE <= 1.5 cm, the rotations' shape <= 0.05 deg
+//   (AlignMode::kRigidFromRotations), the init's |g| within 0.5 m/s^2 of 9.81.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <random>
+
+#include "datasets_synth/synth.h"
+#include "eval/eval.h"
+#include "imu/preintegration.h"
+#include "lie/so3.h"
+#include "solver/align.h"
+#include "solver/gyro_bias_init.h"
+#include "solver/outputs.h"
+#include "solver/solve.h"
+#include "solver/vi_init.h"
+
+namespace pt {
+namespace {
+
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+
+// True body rate (rad/s) of the synthetic motion.
+Vec3 Rate(double t) {
+  return Vec3(0.6 * std::sin(1.3 * t), 0.5 * std::cos(0.7 * t), 0.4 * std::sin(2.1 * t) + 0.2);
+}
+
+struct SyntheticStream {
+  std::vector<ImuSample> gyro, accel;
+  std::vector<int64_t> frame_ns;
+  std::vector<Mat3> R;  // true R_W_B at the frame times
+};
+
+// Gyro at 200 Hz = Rate + bias + white noise (density q); the true rotation
+// integrated at 0.1 ms (midpoint rate, Exp per step); frames at 24 fps.
+SyntheticStream MakeStream(const Vec3& bias, double q, double seconds, std::mt19937_64* rng) {
+  SyntheticStream s;
+  std::normal_distribution<double> n01(0.0, 1.0);
+  const double h = 1.0 / 200.0;
+  const double sig = q / std::sqrt(h);
+  for (int i = 0; i * h <= seconds + 0.1; ++i) {
+    const double t = i * h - 0.05;
+    ImuSample g;
+    g.t_ns = int64_t(std::llround(t * 1e9));
+    g.value = Rate(t) + bias + sig * Vec3(n01(*rng), n01(*rng), n01(*rng));
+    s.gyro.push_back(g);
+    ImuSample a;
+    a.t_ns = g.t_ns;
+    a.value = Vec3(0, 0, 9.80665);
+    s.accel.push_back(a);
+  }
+  const double fs = 1.0 / 24.0;
+  Mat3 R = Mat3::Identity();
+  double t = 0;
+  const double dt = 1e-4;
+  for (int k = 0; k * fs <= seconds; ++k) {
+    const double tk = k * fs;
+    while (t + 0.5 * dt < tk) {
+      R = R * SO3d::exp(Rate(t + 0.5 * dt) * dt).matrix();
+      t += dt;
+    }
+    s.frame_ns.push_back(int64_t(std::llround(tk * 1e9)));
+    s.R.push_back(R);
+  }
+  return s;
+}
+
+TEST(GyroBiasInit, RecoversALargeBiasFromVisualRotations) {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  const Vec3 bias(0.03, -0.05, 0.08);
+  ImuNoiseParams noise;  // default densities (gyro 2e-4 rad/s/sqrt(Hz))
+  const double q = noise.gyro_noise_density[0];
+  const SyntheticStream s = MakeStream(bias, q, 10.0, &rng);
+  const int nf = int(s.frame_ns.size());
+  // Visual relative rotations of consecutive frames, error sigma_vis per axis.
+  const double sigma_vis = 5e-5;  // rad (0.3 px / 1900 px over ~300 tracks, x3)
+  std::vector<RelativeRotation> rel;
+  for (int k = 0; k + 1 < nf; ++k) {
+    RelativeRotation r;
+    r.a = k;
+    r.b = k + 1;
+    r.R_ab = s.R[k].transpose() * s.R[k + 1] *
+             SO3d::exp(sigma_vis * Vec3(n01(rng), n01(rng), n01(rng))).matrix();
+    r.sigma_rad = sigma_vis;
+    rel.push_back(r);
+  }
+  GyroBiasOptions go;
+  go.gyro_noise_density = q;
+  go.td_prior_sigma_s = 0;  // the stream has no time offset
+  Vec3 b_lin = Vec3::Zero();
+  GyroBiasEstimate est;
+  for (int it = 0; it < 3; ++it) {
+    std::vector<PreintegratedImu> pim(nf - 1);
+    std::vector<bool> valid(nf - 1, true);
+    ImuBias b;
+    b.gyro = b_lin;
+    for (int k = 0; k + 1 < nf; ++k) {
+      pim[k] = PreintegrateTwoClock(s.accel, s.gyro, s.frame_ns[k], s.frame_ns[k + 1], b, noise,
+                                    true);
+    }
+    est = EstimateGyroBias(pim, valid, rel, b_lin, go);
+    ASSERT_TRUE(est.ok) << est.why;
+    b_lin = est.b_g;
+  }
+  // Predicted sigma per axis: each pair measures bias * dt with error
+  // sqrt(sigma_vis^2 + q^2 dt) (rad); over N pairs of dt: sigma_b =
+  // sqrt(sigma_vis^2 + q^2 dt) / (dt sqrt(N)).
+  const double dt = 1.0 / 24.0;
+  const double predicted =
+      std::sqrt(sigma_vis * sigma_vis + q * q * dt) / (dt * std::sqrt(double(nf - 1)));
+  std::cerr << "b_g " << est.b_g.transpose() << " (true " << bias.transpose() << "), sigma "
+            << std::sqrt(est.cov(2, 2)) << " (predicted " << predicted << "), pairs "
+            << est.pairs_used << " rejected " << est.pairs_rejected << "\n";
+  for (int i = 0; i < 3; ++i) {
+    const double sd = std::sqrt(est.cov(i, i));
+    EXPECT_LT(sd, 2.0 * predicted) << i;
+    EXPECT_GT(sd, 0.5 * predicted) << i;
+    EXPECT_LT(std::abs(est.b_g[i] - bias[i]), 4.0 * sd) << i;
+  }
+}
+
+TEST(GyroBiasInit, StaticStretchGivesTheBias) {
+  std::mt19937_64 rng(3);
+  const Vec3 bias(0.01, 0.02, -0.076);
+  SyntheticStream s = MakeStream(bias, 2e-4, 6.0, &rng);
+  // At rest for the first 2 s: the rate there is the bias only.
+  std::normal_distribution<double> n01(0.0, 1.0);
+  const double sig = 2e-4 / std::sqrt(1.0 / 200.0);
+  for (ImuSample& g : s.gyro) {
+    if (g.t_ns < int64_t(2.0e9)) g.value = bias + sig * Vec3(n01(rng), n01(rng), n01(rng));
+  }
+  std::vector<bool> still(s.frame_ns.size() - 1, false);
+  for (size_t k = 0; k < still.size(); ++k) still[k] = s.frame_ns[k + 1] <= int64_t(2.0e9);
+  StaticOptions so;
+  const StaticStretch st = DetectStaticStretch(still, s.frame_ns, s.gyro, s.accel, so);
+  ASSERT_TRUE(st.found);
+  EXPECT_EQ(st.first, 0);
+  EXPECT_NEAR(st.seconds, 2.0, 1.0 / 24.0 + 1e-9);
+  // Mean of ~400 samples of per-sample sigma 2.8e-3 rad/s: 1.4e-4; 5 sigma.
+  const double sd = sig / std::sqrt(double(st.gyro_samples));
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(st.mean_gyro[i], bias[i], 5.0 * sd) << i;
+  // A stretch whose image is still but whose gyro turns is not static.
+  std::vector<bool> all_still(s.frame_ns.size() - 1, true);
+  so.gyro_still_std = 0.05;
+  EXPECT_FALSE(DetectStaticStretch(all_still, s.frame_ns, s.gyro, s.accel, so).found);
+}
+
+std::string ScratchDir(const std::string& name) {
+  return std::string(PT_BINARY_DIR) + "/test_scratch/solver_gyro_bias_" + name;
+}
+
+TEST(GyroBiasInit, EurocReplayMidFlightSolves) {
+  const std::string shot = ScratchDir("mid_flight") + "/shot";
+  const std::string out = ScratchDir("mid_flight") + "/out";
+  if (!std::filesystem::exists(shot + "/truth/params.json")) {
+    synth::SynthOptions so;
+    so.scenario = "euroc_replay";
+    so.replay.cut = "mid_flight";
+    so.seed = 1;
+    std::filesystem::remove_all(shot);
+    const Status gs = synth::GenerateSynthShot(so, shot);
+    ASSERT_TRUE(gs.ok()) << gs.error();
+  }
+  SolveOptions opt;
+  opt.num_threads = 2;
+  InitReport init;
+  {
+    // The init alone (its |g|).
+    auto in = LoadSolverInput(shot);
+    ASSERT_TRUE(in.ok()) << in.error();
+    SolveState st;
+    ASSERT_TRUE(InitializeStates(in.value(), opt, &st, &init).ok());
+  }
+  SolverInput input;
+  auto r = SolveShot(shot, opt, &input);
+  ASSERT_TRUE(r.ok()) << r.error();
+  ASSERT_TRUE(WriteSolveOutputs(out, input, r.value(), opt).ok());
+  // Positions: eval's default alignment (translation + yaw); rotations: the
+  // shape of the track (one constant rotation removed).
+  auto ev = eval::EvaluateSolve(shot, out, eval::EvalOptions{});
+  ASSERT_TRUE(ev.ok()) << ev.error();
+  auto est = ReadCameraCsv(out + "/camera.csv");
+  auto truth = ReadCameraCsv(shot + "/truth/camera.csv");
+  ASSERT_TRUE(est.ok() && truth.ok());
+  const TrajectoryScore rig = AlignAndScore(*est, *truth, AlignMode::kRigidFromRotations);
+  int solved = 0;
+  for (const auto& f : r.value().frames) solved += f.solved ? 1 : 0;
+  std::cerr << "mid_flight: init |g| " << init.gravity_norm << " (b_g from "
+            << init.gyro_bias_source << ": " << init.gyro_bias.transpose() << "), ray RMS "
+            << init.vision_rms_px << " / " << init.joint_rms_px << " px; solved " << solved << "/"
+            << r.value().frames.size() << ", position RMSE " << ev.value().position_rmse_m * 100
+            << " cm, rotation shape " << rig.rotation_rmse_deg << " deg, td "
+            << r.value().state.td_s * 1e3 << " ms\n";
+  EXPECT_NEAR(init.gravity_norm, 9.81, 0.5);
+  EXPECT_EQ(solved, int(r.value().frames.size()));
+  EXPECT_EQ(size_t(300), r.value().frames.size());
+  EXPECT_LE(ev.value().position_rmse_m, 0.015);
+  EXPECT_LE(rig.rotation_rmse_deg, 0.05);
+}
+
+}  // namespace
+}  // namespace pt
