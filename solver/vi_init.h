@@ -9,9 +9,23 @@
 //
 // IMU-aided (options.use_imu):
 // 1. Rotations from the gyro: R_G_B(k) = prod dR of the preintegrated windows
-//    [t_m, t_{m+1}] at zero gyro bias and td = 0, G = the first body frame
-//    (b_g and td are left to the full solve: estimating them here from vision
-//    alone, to first order, ran away on the handheld_48 sample shot).
+//    [t_m, t_{m+1}] at a gyro bias b_g and td = 0, G = the first body frame.
+//    b_g first (solver/gyro_bias_init.h, issue 13): candidates tried in turn,
+//    stages 2-4 run from each until the alignment is plausible
+//    (PlausibleAlignment: linear |g| within 1 m/s^2 of 9.80665, |b_a| <= 0.5
+//    m/s^2, ray RMS of the kept stage <= 4 track-noise sigmas); none: the
+//    least implausible (sum of the three ratios to their bounds), warning.
+//    a. "vision": the visual relative rotations of the frame pairs (k, k+s),
+//       s = 1, 2, 4, 8 (epipolar pose with parallax, Wahba without) against
+//       the gyro's, linear least squares in [b_g, td] on dR_dbg and
+//       dtheta_dtd, re-preintegrated and solved again twice; used if its
+//       1-sigma is below 0.01 rad/s;
+//    b. "static": the mean gyro over the longest static stretch (>= 1 s of
+//       frames whose tracks move by a median below 3 sigma / f, the gyro's
+//       spread about its mean below 0.1 rad/s);
+//    c. "zero": the former init.
+//    The kept b_g goes into the state (every frame's b_g); td is left to the
+//    full solve (the estimate is reported only).
 // 2. Vision stage (A): structure and positions up to scale, rotations fixed:
 //    points in inverse depth rho (1/m) along their first ray (InitRayCost),
 //    p_first = 0, a weak depth prior (log depth ~ ln default_depth_m +- 1)
@@ -30,8 +44,8 @@
 //    the priors, from the scaled stage-A / stage-B values. Quality check: the
 //    per-axis ray RMS (px) after C must not exceed 1.5x that after A plus
 //    0.5 sigma; otherwise stage B's values are kept (warning).
-// 5. W = G rotated so that g_G maps to (0, 0, -9.80665); b_a into the state
-//    (b_g = 0, td = 0).
+// 5. W = G rotated so that g_G maps to (0, 0, -9.80665); b_a and b_g into
+//    the state (td = 0).
 //
 // Vision only (--no-imu): the gyro is not used.
 // 1. Rotation chain: frame-to-frame rotations from the bearings of common
