@@ -24,6 +24,8 @@
 //       frames whose tracks move by a median below 3 sigma / f, the gyro's
 //       spread about its mean below 0.1 rad/s);
 //    c. "zero": the former init.
+//    Order: zero first unless a candidate lies beyond 3 gyro_bias_prior_sigma,
+//    then a, b, c (GyroBiasCandidates in vi_init.cc says why).
 //    The kept b_g goes into the state (every frame's b_g); td is left to the
 //    full solve (the estimate is reported only).
 // 2. Vision stage (A): structure and positions up to scale, rotations fixed:
