@@ -937,13 +937,13 @@ void CommonBearings(const SolverInput& in, const Rays& rays,
   }
 }
 
-// Visual relative rotations of consecutive frames (gyro_bias_init.h):
+// Visual relative rotations of the frame pairs (k, k + s), s = 1, 2, 4, 8 (gyro_bias_init.h):
 // R_ab from the epipolar pose (EpipolarCost, Huber 3, rotation started at the
 // gyro's R_guess[a]^T R_guess[b], the baseline at the linear solution for it)
 // when the median bearing angle left after the pair's Wahba rotation is at
 // least min_parallax_rad, the Wahba rotation (two reweighting rounds, as
 // ChainWahba) otherwise. A refined rotation more than 5 deg from the gyro's
-// guess is dropped (a wrong basin; the gyro bias cannot do that in a frame).
+// guess is dropped (a wrong basin; a gyro bias cannot do that in 8 frames).
 // sigma_rad: Wahba sqrt(2) sigma_ang / sqrt(n), the epipolar pose 3x that
 // (the rotation shares the information with the baseline); sigma_ang =
 // sigma_px / f_px. frame_still[k]: the median bearing change from k to k+1
@@ -1348,7 +1348,7 @@ struct GyroCandidate {
 
 // The gyro-bias candidates (gyro_bias_init.h), in the order they are tried:
 // 1. "vision": the least squares on the visual relative rotations of
-//    consecutive frames, linearised at the static estimate (or zero),
+//    the frame pairs (k, k + s), s = 1, 2, 4, 8, linearised at the static estimate (or zero),
 //    re-preintegrated at the result and solved again (twice); kept if it
 //    solved with at least min_pairs pairs and its 1-sigma (largest axis) is
 //    below 0.01 rad/s.
