@@ -9,9 +9,25 @@
 //
 // IMU-aided (options.use_imu):
 // 1. Rotations from the gyro: R_G_B(k) = prod dR of the preintegrated windows
-//    [t_m, t_{m+1}] at zero gyro bias and td = 0, G = the first body frame
-//    (b_g and td are left to the full solve: estimating them here from vision
-//    alone, to first order, ran away on the handheld_48 sample shot).
+//    [t_m, t_{m+1}] at a gyro bias b_g and td = 0, G = the first body frame.
+//    b_g first (solver/gyro_bias_init.h, issue 13): candidates tried in turn,
+//    stages 2-4 run from each until the alignment is plausible
+//    (PlausibleAlignment: linear |g| within 1 m/s^2 of 9.80665, |b_a| <= 0.5
+//    m/s^2, ray RMS of the kept stage <= 4 track-noise sigmas); none: the
+//    least implausible (sum of the three ratios to their bounds), warning.
+//    a. "vision": the visual relative rotations of the frame pairs (k, k+s),
+//       s = 1, 2, 4, 8 (epipolar pose with parallax, Wahba without) against
+//       the gyro's, linear least squares in [b_g, td] on dR_dbg and
+//       dtheta_dtd, re-preintegrated and solved again twice; used if its
+//       1-sigma is below 0.01 rad/s;
+//    b. "static": the mean gyro over the longest static stretch (>= 1 s of
+//       frames whose tracks move by a median below 3 sigma / f, the gyro's
+//       spread about its mean below 0.1 rad/s);
+//    c. "zero": the former init.
+//    Order: zero first unless a candidate lies beyond 3 gyro_bias_prior_sigma,
+//    then a, b, c (GyroBiasCandidates in vi_init.cc says why).
+//    The kept b_g goes into the state (every frame's b_g); td is left to the
+//    full solve (the estimate is reported only).
 // 2. Vision stage (A): structure and positions up to scale, rotations fixed:
 //    points in inverse depth rho (1/m) along their first ray (InitRayCost),
 //    p_first = 0, a weak depth prior (log depth ~ ln default_depth_m +- 1)
@@ -30,8 +46,8 @@
 //    the priors, from the scaled stage-A / stage-B values. Quality check: the
 //    per-axis ray RMS (px) after C must not exceed 1.5x that after A plus
 //    0.5 sigma; otherwise stage B's values are kept (warning).
-// 5. W = G rotated so that g_G maps to (0, 0, -9.80665); b_a into the state
-//    (b_g = 0, td = 0).
+// 5. W = G rotated so that g_G maps to (0, 0, -9.80665); b_a and b_g into
+//    the state (td = 0).
 //
 // Vision only (--no-imu): the gyro is not used.
 // 1. Rotation chain: frame-to-frame rotations from the bearings of common
@@ -100,6 +116,21 @@ struct InitReport {
   double scale = 0;           // stage-B scale of the vision positions
   Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();  // m/s^2, body
   bool joint_rejected = false;  // stage C failed the quality check
+  // Gyro bias of the init (solver/gyro_bias_init.h): the one the rotations
+  // were integrated with, where it came from ("vision", "static", "zero"),
+  // the vision estimate's 1-sigma (rad/s, largest axis) and the pairs it used.
+  Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();
+  std::string gyro_bias_source = "zero";
+  Eigen::Vector3d gyro_bias_vision = Eigen::Vector3d::Zero();
+  double gyro_bias_vision_sigma = 0;
+  double td_vision_s = 0;  // td estimated with the vision gyro bias (not carried)
+  int gyro_bias_pairs = 0;
+  double gyro_bias_rms_rad = 0;  // RMS misfit of the pairs' rotations after the fit
+  bool static_found = false;  // a static stretch (frames static_first..static_last)
+  long long static_first = 0, static_last = 0;
+  Eigen::Vector3d gyro_bias_static = Eigen::Vector3d::Zero();
+  bool plausible = true;              // the kept alignment passed PlausibleAlignment
+  std::vector<std::string> attempts;  // one line per gyro-bias candidate tried
   std::string vision_seed;       // --no-imu: how the positions were seeded
   std::vector<std::string> warnings;
 };
