@@ -444,6 +444,32 @@ bool TriangulateRays(const std::vector<Vec3>& o, const std::vector<Vec3>& d, Vec
   return P->allFinite();
 }
 
+// The observations (index in frame a's list, index in frame b's) of the
+// landmarks seen in both frames a and b; of[k]: frame k's observation
+// indices in ascending landmark order (a merge of the two lists).
+std::vector<std::pair<int, int>> CommonObservations(const SolverInput& in,
+                                                    const std::vector<std::vector<int>>& of, int a,
+                                                    int b) {
+  std::vector<std::pair<int, int>> c;
+  const auto& A = of[a];
+  const auto& B = of[b];
+  size_t i = 0, j = 0;
+  while (i < A.size() && j < B.size()) {
+    const int la = in.observations[A[i]].landmark_index;
+    const int lb = in.observations[B[j]].landmark_index;
+    if (la < lb) {
+      ++i;
+    } else if (lb < la) {
+      ++j;
+    } else {
+      c.push_back({A[i], B[j]});
+      ++i;
+      ++j;
+    }
+  }
+  return c;
+}
+
 class VisionSeed {
  public:
   VisionSeed(const SolverInput& in, const Rays& rays, double sigma, const SolveOptions& options)
@@ -479,24 +505,7 @@ class VisionSeed {
   };
   // Common observations (index in a, index in b) of frames a and b.
   std::vector<std::pair<int, int>> Common(int a, int b) const {
-    std::vector<std::pair<int, int>> c;
-    const auto& A = obs_of_frame_[a];
-    const auto& B = obs_of_frame_[b];
-    size_t i = 0, j = 0;
-    while (i < A.size() && j < B.size()) {
-      const int la = in_.observations[A[i]].landmark_index;
-      const int lb = in_.observations[B[j]].landmark_index;
-      if (la < lb) {
-        ++i;
-      } else if (lb < la) {
-        ++j;
-      } else {
-        c.push_back({A[i], B[j]});
-        ++i;
-        ++j;
-      }
-    }
-    return c;
+    return CommonObservations(in_, obs_of_frame_, a, b);
   }
   Pair ChoosePair() const;
   bool RelativePose(const Pair& pr, const Mat3& R_guess, Mat3* R_ab, Vec3* t_ab) const;
@@ -918,22 +927,9 @@ void CommonBearings(const SolverInput& in, const Rays& rays,
                     std::vector<Vec3>* db) {
   da->clear();
   db->clear();
-  const auto& A = of[a];
-  const auto& B = of[b];
-  size_t i = 0, j = 0;
-  while (i < A.size() && j < B.size()) {
-    const int la = in.observations[A[i]].landmark_index;
-    const int lb = in.observations[B[j]].landmark_index;
-    if (la < lb) {
-      ++i;
-    } else if (lb < la) {
-      ++j;
-    } else {
-      da->push_back(rays.d_B[A[i]]);
-      db->push_back(rays.d_B[B[j]]);
-      ++i;
-      ++j;
-    }
+  for (const auto& [ia, ib] : CommonObservations(in, of, a, b)) {
+    da->push_back(rays.d_B[ia]);
+    db->push_back(rays.d_B[ib]);
   }
 }
 
