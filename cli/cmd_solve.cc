@@ -2,6 +2,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <sstream>
 #include <string>
 
 #include "cli/command.h"
@@ -23,7 +24,14 @@ struct SolveArgs {
   int ceres_threads = 1;
   int keyframe_stride = 0;
   double noise_px = 0;
+  double accel_bias_prior = -1, gyro_bias_prior = -1;
 };
+
+std::string Num(double v) {
+  std::ostringstream m;
+  m << v;
+  return m.str();
+}
 
 void Setup(CLI::App& app) {
   auto args = std::make_shared<SolveArgs>();
@@ -46,7 +54,11 @@ void Setup(CLI::App& app) {
       "come back re-found where the solved camera predicts them, keeping their ids:\n"
       "OUT/tracks_second_pass.csv; pupiltrack track --second-pass) and solved again\n"
       "into OUT; --single-pass stops after the first solve.\n"
-      "Progress on stderr. Exit 1 on an input or solve error.\n"
+      "Progress on stderr. Exit code: 0 the solve is good; 2 solved but degraded (frames\n"
+      "not solved, no parallax, weak scale, an IMU far off its class, ...: the outputs are\n"
+      "written, report.json \"verdict\" and the terminal name every reason); 3 failed (most\n"
+      "frames unsolved or most tracks disagreeing, residuals of pixels, cameras thrown away:\n"
+      "outputs written for inspection only); 1 an input or usage error (nothing solved).\n"
       "Details: docs/solver.md.");
   cmd->add_option("SHOT", args->shot,
                   "shot folder (shot.json, frames.csv, lens files, kdi.bin, "
@@ -81,6 +93,17 @@ void Setup(CLI::App& app) {
   cmd->add_option("--noise-px", args->noise_px,
                   "track noise sigma in px per axis (default: estimated from the residuals)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--accel-bias-prior", args->accel_bias_prior,
+                  "1-sigma (m/s^2, per axis) of the accelerometer's turn-on bias prior, "
+                  "centred on 0 (default " + Num(pt::SolveOptions().accel_bias_prior_sigma) +
+                      "); on a shot with little rotation against gravity it sets the tilt's "
+                      "uncertainty (tilt ~ b_a / 9.81; docs/solver.md)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--gyro-bias-prior", args->gyro_bias_prior,
+                  "1-sigma (rad/s, per axis) of the gyro's turn-on bias prior, centred on the "
+                  "init's estimate (default " + Num(pt::SolveOptions().gyro_bias_prior_sigma) +
+                      ")")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--keyframe-stride", args->keyframe_stride,
                   "long shots: solve every N-th frame (plus the last) as a keyframe, then "
                   "densify to all frames (docs/solver.md \"Long shots: keyframes\"); 1: every "
@@ -101,6 +124,8 @@ void Setup(CLI::App& app) {
     opt.ceres_threads = args->ceres_threads;
     opt.noise_px = args->noise_px;
     opt.keyframe_stride = args->keyframe_stride;
+    if (args->accel_bias_prior > 0) opt.accel_bias_prior_sigma = args->accel_bias_prior;
+    if (args->gyro_bias_prior > 0) opt.gyro_bias_prior_sigma = args->gyro_bias_prior;
     if (!args->quiet) {
       opt.progress = [](const std::string& m) { std::cerr << "solve: " << m << "\n"; };
     }
@@ -195,12 +220,29 @@ void Setup(CLI::App& app) {
               << " px (inliers " << r.inliers << "/" << r.observations << ")";
     if (opt.use_imu) {
       std::cout << "; td " << r.state.td_s * 1e3 << " +- " << r.td_sigma_s * 1e3 << " ms";
+      if (r.verdict.static_camera) std::cout << " (not determined: static camera)";
     }
-    std::cout << "\nwrote " << args->out << "/camera.csv, points.csv, report.json, nuke.chan";
-    if (tracked) std::cout << ", tracks.csv";
-    if (tracked && !args->single_pass) std::cout << ", tracks_second_pass.csv, first_pass/";
     std::cout << "\n";
     for (const auto& w : r.warnings) std::cerr << "solve: warning: " << w << "\n";
+    // The verdict (solver/verdict.h) before the "wrote" line; it is the exit code.
+    const pt::SolveVerdict& v = r.verdict;
+    std::cout << "verdict: " << pt::VerdictName(v.level);
+    if (!v.not_determined.empty()) {
+      std::cout << " (not determined:";
+      for (const auto& n : v.not_determined) std::cout << " " << n;
+      std::cout << ")";
+    }
+    std::cout << "\n";
+    for (const auto& reason : v.reasons) {
+      std::cout << "  " << pt::VerdictName(reason.level) << ": " << reason.check << ": "
+                << reason.message << "\n";
+    }
+    std::cout << "wrote " << args->out << "/camera.csv, points.csv, report.json, nuke.chan";
+    if (tracked) std::cout << ", tracks.csv";
+    if (tracked && !args->single_pass) std::cout << ", tracks_second_pass.csv, first_pass/";
+    std::cout << std::endl;
+    const int code = pt::VerdictExitCode(v.level);
+    if (code != 0) std::exit(code);
   });
 }
 

@@ -191,9 +191,13 @@ def solve_and_score(args, scen, shot, flag, params, sparse):
     if code is None:
         row["error"] = "solve timed out after %.0f s" % args.timeout
         return row
-    if code != 0:
+    # Exit 2 (solved, degraded) and 3 (failed) still write the outputs: the
+    # row is scored and carries the verdict (docs/solver.md "Verdict and exit
+    # codes"); 1 is an input error, nothing to score.
+    if code not in (0, 2, 3):
         row["error"] = "solve exit %d: %s" % (code, last_line(err))
         return row
+    row["exit_code"] = code
     try:
         with open(os.path.join(out, "report.json")) as f:
             row["report"] = json.load(f)

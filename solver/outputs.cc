@@ -72,6 +72,40 @@ Status WriteReportJson(const std::string& path, const SolverInput& in, const Sol
   int solved = 0;
   for (const auto& f : res.frames) solved += f.solved ? 1 : 0;
   j["frames"] = {{"total", int(res.frames.size())}, {"solved", solved}};
+  {
+    // The verdict first among the results (solver/verdict.h).
+    const SolveVerdict& v = res.verdict;
+    nlohmann::json reasons = nlohmann::json::array();
+    for (const VerdictReason& r : v.reasons) {
+      nlohmann::json e = {{"check", r.check}, {"level", VerdictName(r.level)},
+                          {"message", r.message}};
+      if (!r.frames.empty()) e["frames"] = r.frames;
+      reasons.push_back(e);
+    }
+    j["verdict"] = {
+        {"level", VerdictName(v.level)},
+        {"exit_code", VerdictExitCode(v.level)},
+        {"reasons", reasons},
+        {"not_determined", v.not_determined},
+        {"figures",
+         {{"frames_solved", v.frames_solved},
+          {"frames_total", v.frames_total},
+          {"inlier_fraction", Num(v.inlier_fraction)},
+          {"rms_px", Num(v.rms_px)},
+          {"median_parallax_deg", Num(v.median_parallax_deg)},
+          {"points_checked", v.points_checked},
+          {"points_behind_camera", v.points_behind},
+          {"points_depth_undetermined", v.points_depth_undetermined},
+          {"camera_path_m", Num(v.path_length_m)},
+          {"rotation_span_deg", Num(v.rotation_span_deg)},
+          {"position_span_m", Num(v.position_span_m)},
+          {"static_camera", v.static_camera},
+          {"max_speed_m_s", Num(v.max_speed_mps)}}},
+        {"note",
+         "good (exit 0): every check passed; degraded (exit 2): solved, usable with care, the "
+         "reasons say what is weak; failed (exit 3): not a camera solve, outputs kept for "
+         "inspection. docs/solver.md \"Verdict and exit codes\""}};
+  }
   j["residuals"] = {{"rms_px", Num(res.rms_px)},
                     {"rms_all_px", Num(res.rms_all_px)},
                     {"rms_note", "per-axis RMS of (u, v) residuals, pixels"},
@@ -142,6 +176,12 @@ Status WriteReportJson(const std::string& path, const SolverInput& in, const Sol
     nlohmann::json params = nlohmann::json::array();
     for (const ParameterDetermination& d : res.determination) {
       nlohmann::json e = {{"name", d.name}, {"sigma", Num(d.sigma)}, {"status", d.status}};
+      if (d.name == "td" && res.verdict.static_camera) {
+        // The covariance's td information at rest is the sensor noise's
+        // (solver/verdict.h "static").
+        e["status"] = "not determined";
+        e["status_note"] = "static camera: td needs motion (verdict)";
+      }
       if (d.prior_sigma > 0) {
         e["prior_sigma"] = Num(d.prior_sigma);
         e["data_information_ratio"] = Num(d.data_information_ratio);
@@ -183,6 +223,13 @@ Status WriteReportJson(const std::string& path, const SolverInput& in, const Sol
                         {"rms_px", Num(f.rms_px)},
                         {"solved", f.solved}};
     if (!f.note.empty()) e["note"] = f.note;
+    nlohmann::json flags = nlohmann::json::array();
+    for (const VerdictReason& r : res.verdict.reasons) {
+      if (std::find(r.frames.begin(), r.frames.end(), f.frame) != r.frames.end()) {
+        flags.push_back(r.check);
+      }
+    }
+    if (!flags.empty()) e["verdict_flags"] = flags;
     per.push_back(e);
   }
   j["per_frame"] = per;

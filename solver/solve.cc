@@ -816,7 +816,18 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
 
 }  // namespace
 
+namespace {
+Result<SolveResult> SolveLoadedUnassessed(const SolverInput& in, const SolveOptions& opt);
+}  // namespace
+
 Result<SolveResult> SolveLoaded(const SolverInput& in, const SolveOptions& opt) {
+  auto res = SolveLoadedUnassessed(in, opt);
+  if (res.ok()) res->verdict = AssessSolve(in, res.value(), opt.use_imu);
+  return res;
+}
+
+namespace {
+Result<SolveResult> SolveLoadedUnassessed(const SolverInput& in, const SolveOptions& opt) {
   const int stride = KeyframeStride(opt, in);
   if (stride > 1) return SolveKeyframed(in, opt, stride);
   SolveResult res;
@@ -953,6 +964,7 @@ Result<SolveResult> SolveLoaded(const SolverInput& in, const SolveOptions& opt) 
   res.timings.push_back({"total", Seconds(t_all)});
   return res;
 }
+}  // namespace
 
 Result<SolveResult> SolveShot(const std::string& shot_dir, const SolveOptions& options,
                               SolverInput* input_out) {

@@ -24,6 +24,7 @@
 #include "imu/imu_noise.h"
 #include "solver/covariance.h"
 #include "solver/shot_input.h"
+#include "solver/verdict.h"
 
 namespace pt {
 
@@ -78,9 +79,11 @@ struct SolveOptions {
   // imu_noise_tolerance (relative). Factors clamped to [min, max].
   // false: --no-imu-noise-estimation (the assumed imu_noise throughout).
   bool estimate_imu_noise = true;
-  int imu_noise_iterations = 3;
+  int imu_noise_iterations = 5;
   double imu_noise_tolerance = 0.1;
-  double imu_noise_scale_min = 1.0 / 30.0, imu_noise_scale_max = 30.0;
+  // Real MEMS units run 5-20x their datasheet density (variance 25-400x;
+  // issue 13: EuRoC V1_02), so the upper clamp is far above that.
+  double imu_noise_scale_min = 1.0 / 30.0, imu_noise_scale_max = 1e4;
   // Long shots (docs/solver.md "Long shots: keyframes"; solver/keyframes.h):
   // solved on every keyframe_stride-th frame, then densified to every frame.
   // 0: automatic: a shot of more than keyframe_auto_frames frames gets the
@@ -161,6 +164,9 @@ struct SolveResult {
   double final_cost = 0;
   std::vector<StageTiming> timings;
   std::vector<std::string> warnings;
+  // Good / degraded / failed with the reasons (solver/verdict.h), assessed
+  // by SolveLoaded on the final result with the default VerdictOptions.
+  SolveVerdict verdict;
 };
 
 // Runs the whole solve on an input already loaded. Never reads truth/.
