@@ -1007,6 +1007,29 @@ bool CoversWindow(const std::vector<ImuSample>& accel, const std::vector<ImuSamp
          gyro.front().t_ns <= t0_ns && accel.back().t_ns >= t1_ns && gyro.back().t_ns >= t1_ns;
 }
 
+int64_t LargestSampleGapNs(const std::vector<ImuSample>& s, int64_t t0_ns, int64_t t1_ns) {
+  if (s.size() < 2) return 0;
+  auto by_time = [](const ImuSample& a, int64_t t) { return a.t_ns < t; };
+  // The last sample at or before t0 (or the first), then on to the first at
+  // or after t1.
+  size_t i = size_t(std::lower_bound(s.begin(), s.end(), t0_ns, by_time) - s.begin());
+  if (i > 0 && (i == s.size() || s[i].t_ns > t0_ns)) --i;
+  int64_t gap = 0;
+  for (; i + 1 < s.size(); ++i) {
+    gap = std::max(gap, s[i + 1].t_ns - s[i].t_ns);
+    if (s[i + 1].t_ns >= t1_ns) break;
+  }
+  return gap;
+}
+
+int64_t MedianSampleIntervalNs(const std::vector<ImuSample>& s) {
+  if (s.size() < 2) return 0;
+  std::vector<int64_t> d(s.size() - 1);
+  for (size_t i = 0; i + 1 < s.size(); ++i) d[i] = s[i + 1].t_ns - s[i].t_ns;
+  std::nth_element(d.begin(), d.begin() + long(d.size() / 2), d.end());
+  return d[d.size() / 2];
+}
+
 PreintegratedImu ComposePreintegrated(const PreintegratedImu& a, const PreintegratedImu& b) {
   if (a.bias_lin.accel != b.bias_lin.accel || a.bias_lin.gyro != b.bias_lin.gyro) {
     throw std::invalid_argument("ComposePreintegrated: different linearisation biases");

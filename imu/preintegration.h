@@ -202,6 +202,17 @@ bool PreintegrationAvx2KernelAvailable();
 bool CoversWindow(const std::vector<ImuSample>& accel, const std::vector<ImuSample>& gyro,
                   int64_t t0_ns, int64_t t1_ns);
 
+// Largest interval between consecutive samples of `s` that overlaps
+// [t0_ns, t1_ns] (the samples bracketing t0 and t1 included), ns; 0 when s
+// has fewer than two samples there. A window over a gap in the stream (the
+// bursts a dropped poll took with it) is integrated across the gap with the
+// samples either side held, which on a moving camera is wrong by far more than
+// the noise model says (issue 15).
+int64_t LargestSampleGapNs(const std::vector<ImuSample>& s, int64_t t0_ns, int64_t t1_ns);
+
+// Median interval between consecutive samples (ns), 0 with fewer than two.
+int64_t MedianSampleIntervalNs(const std::vector<ImuSample>& s);
+
 // Composition of consecutive windows a = [t0, t1], b = [t1, t2] (same bias_lin,
 // else throws): dR = dR_a dR_b, dv = dv_a + dR_a dv_b,
 // dp = dp_a + dv_a dt_b + dR_a dp_b; Jacobians chained exactly; td derivatives

@@ -343,6 +343,26 @@ BaOutcome BundleAdjust(const SolverInput& in, const SolveOptions& opt, double si
       }
     }
   }
+  if (opt.use_imu && any_imu) {
+    // Gaps in the stream (windows not covered: bursts lost with dropped
+    // polls, issue 15) break the inertial chain; the frames in the gap rest on
+    // the tracks. The biases either side stay linked by their random walk
+    // over the gap's duration (else the segment after it has no bias prior),
+    // the velocities not (the motion in the gap is unmeasured).
+    const std::vector<SolveWindow> wins = SolveWindows(*s, win);
+    for (size_t wi = 0; wi + 1 < wins.size(); ++wi) {
+      const int a = wins[wi].k, b = wins[wi + 1].prev;
+      if (b == a || !problem.HasParameterBlock(s->bias[a].data()) ||
+          !problem.HasParameterBlock(s->bias[b].data())) {
+        continue;
+      }
+      const double dt = double(in.frames[b].poll_ns - in.frames[a].poll_ns) * 1e-9;
+      if (!(dt > 0)) continue;
+      problem.AddResidualBlock(
+          ImuBiasRandomWalkCost::Create(BiasRandomWalkCovariance(opt.imu_noise, dt)), nullptr,
+          s->bias[a].data(), s->bias[b].data());
+    }
+  }
   if (any_imu) {
     // Weak priors: biases of the first IMU frame, td.
     int fb = -1;

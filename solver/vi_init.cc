@@ -211,20 +211,30 @@ struct GyroChain {
   double sum_dt = 0;
 };
 
-GyroChain ChainGyro(const FrameWindows& win, int nf) {
+// Uncovered windows (a gap in the stream, issue 15) are bridged by the
+// visual relative rotation of the two frames when `bridge` has one (pairs
+// (k, k + 1)), else by repeating the last covered step.
+GyroChain ChainGyro(const FrameWindows& win, int nf,
+                    const std::vector<RelativeRotation>* bridge = nullptr) {
   GyroChain c;
   c.R.assign(nf, Mat3::Identity());
   Mat3 last_step = Mat3::Identity();
   for (int k = 0; k + 1 < nf; ++k) {
+    Mat3 step = last_step;
     if (win.valid[k]) {
-      last_step = win.pim[k].dR.matrix();
+      last_step = step = win.pim[k].dR.matrix();
       c.sum_Rdv += c.R[k] * win.pim[k].dv;
       c.sum_dt += win.pim[k].dt_s;
       ++c.windows;
     } else {
       ++c.uncovered;
+      if (bridge) {
+        for (const RelativeRotation& r : *bridge) {
+          if (r.a == k && r.b == k + 1) step = r.R_ab;
+        }
+      }
     }
-    c.R[k + 1] = c.R[k] * last_step;
+    c.R[k + 1] = c.R[k] * step;
   }
   return c;
 }
@@ -1048,10 +1058,22 @@ FrameWindows PreintegrateFrameWindows(const SolverInput& input, const ImuNoisePa
   w.valid.assign(w.pim.size(), false);
   if (!input.has_imu) return w;
   const int64_t td_ns = int64_t(std::llround(td_s * 1e9));
+  // A window over a gap in either stream (bursts lost with a dropped poll)
+  // is not covered: integrated across the gap with the samples either side
+  // held it is wrong by far more than its covariance says (issue 15: 3
+  // dropped polls made the solve 6x worse and left a frame unsolved). Gap:
+  // an interval over kMaxGapIntervals median intervals.
+  constexpr int64_t kMaxGapIntervals = 4;
+  const int64_t max_gap_a = kMaxGapIntervals * MedianSampleIntervalNs(input.imu.accel);
+  const int64_t max_gap_g = kMaxGapIntervals * MedianSampleIntervalNs(input.imu.gyro);
   for (size_t k = 0; k + 1 < n; ++k) {
     const int64_t t0 = input.frames[k].poll_ns + td_ns;
     const int64_t t1 = input.frames[k + 1].poll_ns + td_ns;
     if (t1 <= t0 || !CoversWindow(input.imu.accel, input.imu.gyro, t0, t1)) continue;
+    if (LargestSampleGapNs(input.imu.accel, t0, t1) > max_gap_a ||
+        LargestSampleGapNs(input.imu.gyro, t0, t1) > max_gap_g) {
+      continue;
+    }
     ImuBias b;
     if (!bias.empty()) {
       b.accel = Eigen::Vector3d(bias[k][0], bias[k][1], bias[k][2]);
@@ -1354,7 +1376,8 @@ struct GyroCandidate {
 // 3. "zero": the former init.
 std::vector<GyroCandidate> GyroBiasCandidates(const SolverInput& input, const SolveOptions& options,
                                               const Rays& rays, const FrameWindows& win0,
-                                              const GyroChain& chain0, InitReport* report) {
+                                              const GyroChain& chain0, InitReport* report,
+                                              std::vector<RelativeRotation>* rel_out) {
   const int nf = int(input.frames.size());
   const double sigma = options.noise_px > 0 ? options.noise_px : options.initial_noise_px;
   double f_px = 0;
@@ -1365,6 +1388,7 @@ std::vector<GyroCandidate> GyroBiasCandidates(const SolverInput& input, const So
   std::vector<bool> still;
   const std::vector<RelativeRotation> rel =
       VisualRelativeRotations(input, rays, chain0.R, sigma, min_parallax, 3.0 * sigma_ang, &still);
+  if (rel_out) *rel_out = rel;
 
   StaticOptions so;
   so.still_angle_rad = 3.0 * sigma_ang;
@@ -1482,8 +1506,9 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
     if (chain0.windows == 0) {
       return Status::Fail("initialisation: no frame-to-frame window is covered by the IMU samples");
     }
+    std::vector<RelativeRotation> rel;
     const std::vector<GyroCandidate> cands =
-        GyroBiasCandidates(input, options, rays, win0, chain0, report);
+        GyroBiasCandidates(input, options, rays, win0, chain0, report, &rel);
     bool have = false;
     double best_score = std::numeric_limits<double>::infinity();
     for (const GyroCandidate& c : cands) {
@@ -1492,7 +1517,7 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
                          : PreintegrateFrameWindows(input, options.imu_noise, 0.0,
                                                     std::vector<std::array<double, 6>>(
                                                         nf, {0, 0, 0, c.b_g[0], c.b_g[1], c.b_g[2]}));
-      const GyroChain gc = ChainGyro(w, nf);
+      const GyroChain gc = ChainGyro(w, nf, &rel);
       InitSolution s;
       s.R = gc.R;
       s.bg = c.b_g;

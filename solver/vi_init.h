@@ -148,6 +148,12 @@ struct FrameWindows {
   std::vector<PreintegratedImu> pim;
   std::vector<bool> valid;
 };
+// A window over a gap in either sample stream (an interval over 4 median
+// intervals: bursts lost with a dropped poll) is not covered (valid false):
+// integrated across the gap it is wrong by far more than its covariance says.
+// (Tried: integrating across with the covariance inflated by the signal's
+// spread near the gap, fully correlated over it: worse, 43 of 48 frames on
+// one seed; tests/solver/dropped_polls_test.cc.)
 FrameWindows PreintegrateFrameWindows(const SolverInput& input, const ImuNoiseParams& noise,
                                       double td_s,
                                       const std::vector<std::array<double, 6>>& bias = {});
