@@ -1,7 +1,9 @@
 #include "solver/shot_input.h"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
+#include <sstream>
 #include <unordered_map>
 
 #include "core/csv.h"
@@ -52,6 +54,31 @@ Result<SolverInput> LoadSolverInput(const std::string& shot_dir,
     frame_index[f.frame] = int(in.frames.size());
     in.frames.push_back(f);
     in.cameras.push_back(std::move(cam));
+  }
+  if (in.has_imu && in.frames.size() >= 3) {
+    // shot.json's fps against the lens's polls (one per frame): the solve
+    // times frames by the polls, so a wrong fps changes nothing here, but it
+    // is what exports (Nuke, Blender) write for the plate's rate.
+    std::vector<double> rate;
+    for (size_t k = 0; k + 1 < in.frames.size(); ++k) {
+      const FrameInput &a = in.frames[k], &b = in.frames[k + 1];
+      if (a.poll_interpolated || b.poll_interpolated || b.poll_ns <= a.poll_ns) continue;
+      rate.push_back(double(b.frame - a.frame) * 1e9 / double(b.poll_ns - a.poll_ns));
+    }
+    if (!rate.empty()) {
+      std::nth_element(rate.begin(), rate.begin() + long(rate.size() / 2), rate.end());
+      const double measured = rate[rate.size() / 2];
+      if (std::abs(measured / in.manifest.fps - 1.0) > 0.01) {
+        std::ostringstream m;
+        m.precision(6);
+        m << ShotPath(shot_dir, "shot.json") << ": fps " << in.manifest.fps
+          << " disagrees with the lens's polls in kdi.bin (" << measured
+          << " frames per second, median over " << rate.size()
+          << " frame pairs); the solve times frames by the polls, the exports write shot.json's "
+             "fps: check it";
+        in.warnings.push_back(m.str());
+      }
+    }
   }
   if (dropped_no_poll > 0) {
     in.warnings.push_back(std::to_string(dropped_no_poll) +

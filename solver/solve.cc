@@ -56,6 +56,10 @@ double MedianOf(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// The IMU noise estimate needs the dense covariance of every non-landmark
+// block: up to this many unknowns (15 a frame: pose, velocity, biases).
+constexpr int kMaxVceUnknowns = 6000;
+
 // The inertial windows of the solve: between consecutive solved frames
 // prev < k, the frame windows prev..k-1 composed (ComposePreintegrated);
 // left out when a frame window in between is not covered.
@@ -455,7 +459,6 @@ BaOutcome BundleAdjust(const SolverInput& in, const SolveOptions& opt, double si
     if (has_last) wanted.push_back(s->T_W_B[last].data());
     // The IMU noise estimate needs the covariance of every non-landmark block
     // (a dense nc x nc solve; up to kMaxVceUnknowns).
-    constexpr int kMaxVceUnknowns = 6000;
     int nc_all = 0;
     for (double* b : others) nc_all += problem.ParameterBlockTangentSize(b);
     const bool vce_here = want_vce && nc_all <= kMaxVceUnknowns;
@@ -653,6 +656,39 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
   const SolverInput kin = SubsetFrames(in, kf);
   SolveOptions ko = opt;
   ko.keyframe_stride = 1;
+  // More keyframes than the IMU noise estimate can take (kMaxVceUnknowns):
+  // the variance factors from a probe solve on a coarser keyframe set over
+  // the whole shot, then the keyframe solve at that noise. (Without it a
+  // real recording's keyframes were solved at the datasheet noise, IMU
+  // chi-square ~40 per window: issue 13, EuRoC V1_02 whole flight.)
+  bool probed = false;
+  VceUpdate probe;
+  if (opt.use_imu && opt.estimate_imu_noise && 15 * int(kf.size()) > kMaxVceUnknowns) {
+    const int pstride = int(std::ceil(double(nf) / double(kMaxVceUnknowns / 15 - 20)));
+    const SolverInput pin = SubsetFrames(in, SelectKeyframes(nf, pstride));
+    SolveOptions po = ko;
+    if (opt.progress) {
+      po.progress = [&opt](const std::string& m) { opt.progress("noise probe: " + m); };
+    }
+    Progress(opt, "long shot: IMU noise from a probe solve on " +
+                      std::to_string(pin.frames.size()) + " keyframes (every " +
+                      std::to_string(pstride) + " frames)");
+    auto pr = SolveLoaded(pin, po);
+    if (pr.ok() && pr->imu_noise_estimated) {
+      probed = true;
+      probe.ok = true;
+      probe.scale = {pr->imu_noise_scale_accel, pr->imu_noise_scale_gyro};
+      probe.rel_sigma = {pr->imu_noise_scale_rel_sigma_accel, pr->imu_noise_scale_rel_sigma_gyro};
+      ko.imu_noise = ScaledImuNoise(opt.imu_noise, probe.scale);
+      ko.estimate_imu_noise = false;
+      Progress(opt, "long shot: IMU noise variance factors from the probe: " +
+                        DescribeVceUpdate(probe));
+    } else {
+      Progress(opt, "long shot: the probe solve gave no IMU noise estimate (" +
+                        (pr.ok() ? std::string("too little redundancy") : pr.error()) +
+                        "): the keyframes are solved at the assumed noise");
+    }
+  }
   if (opt.progress) ko.progress = [&opt](const std::string& m) { opt.progress("keyframes: " + m); };
   auto kr = SolveLoaded(kin, ko);
   if (!kr.ok()) return Result<SolveResult>::Fail(kr.error());
@@ -683,11 +719,19 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
   res.imu_noise_scale_rel_sigma_gyro = kr->imu_noise_scale_rel_sigma_gyro;
   res.imu_noise_estimate_accel = kr->imu_noise_estimate_accel;
   res.imu_noise_estimate_gyro = kr->imu_noise_estimate_gyro;
+  if (probed) {
+    // The keyframes were solved at the probe's noise, not estimating.
+    res.imu_noise_estimated = true;
+    res.imu_noise_scale_accel = res.imu_noise_estimate_accel = probe.scale.accel;
+    res.imu_noise_scale_gyro = res.imu_noise_estimate_gyro = probe.scale.gyro;
+    res.imu_noise_scale_rel_sigma_accel = probe.rel_sigma.accel;
+    res.imu_noise_scale_rel_sigma_gyro = probe.rel_sigma.gyro;
+  }
   double sigma = kr->noise_px;
   // The densify at the keyframe solve's IMU noise (estimated or assumed).
   SolveOptions dopt = opt;
   dopt.imu_noise =
-      ScaledImuNoise(opt.imu_noise, {kr->imu_noise_scale_accel, kr->imu_noise_scale_gyro});
+      ScaledImuNoise(opt.imu_noise, {res.imu_noise_scale_accel, res.imu_noise_scale_gyro});
 
   // Every frame's state from the keyframes: keyframes copied; a frame in
   // between predicted by the IMU from the previous solved keyframe (biases

@@ -79,7 +79,7 @@ struct SolveOptions {
   // imu_noise_tolerance (relative). Factors clamped to [min, max].
   // false: --no-imu-noise-estimation (the assumed imu_noise throughout).
   bool estimate_imu_noise = true;
-  int imu_noise_iterations = 5;
+  int imu_noise_iterations = 3;
   double imu_noise_tolerance = 0.1;
   // Real MEMS units run 5-20x their datasheet density (variance 25-400x;
   // issue 13: EuRoC V1_02), so the upper clamp is far above that.
