@@ -35,6 +35,11 @@ bool TrackOptions::Check(std::string* why) const {
   }
   if (!(fb_max_px > 0)) return fail("fb_max_px must be > 0");
   if (template_half < 2 || template_half > 30) return fail("template_half must be in [2, 30]");
+  if (template_half_min < 2 || template_half_min > template_half) {
+    return fail("template_half_min must be in [2, template_half]");
+  }
+  if (!(centre_max_shift_px >= 0)) return fail("centre_max_shift_px must be >= 0");
+  if (!(centre_min_gain >= 1)) return fail("centre_min_gain must be >= 1");
   if (!(refine_max_px > 0)) return fail("refine_max_px must be > 0");
   if (!(min_ncc > -1 && min_ncc <= rekey_ncc && rekey_ncc <= 1)) {
     return fail("need -1 < min_ncc <= rekey_ncc <= 1");
@@ -97,8 +102,9 @@ struct FeatureTracker::Impl {
     stats.max_track_length = std::max(stats.max_track_length, t.length);
   }
 
-  bool Allowed(const Eigen::Vector2d& uv) const {
-    const double b = opt.border_px + opt.template_half + 2;
+  // Inside the trackable area for a template of half side `half`.
+  bool Allowed(const Eigen::Vector2d& uv, int half) const {
+    const double b = opt.border_px + half + 2;
     if (!(uv.x() >= b && uv.y() >= b && uv.x() <= width - 1 - b && uv.y() <= height - 1 - b)) {
       return false;
     }
@@ -282,7 +288,8 @@ void FeatureTracker::AddFrame(long long frame, const float* grey, const FrameGeo
       // with the full window and levels.
       std::vector<size_t> retry;
       for (size_t i = 0; i < n; ++i) {
-        const bool leaves = !m.Allowed(Eigen::Vector2d(pred[i].x, pred[i].y));  // ends anyway
+        const bool leaves =  // ends anyway
+            !m.Allowed(Eigen::Vector2d(pred[i].x, pred[i].y), m.tracks[i].tpl.half);
         if (!leaves && !fb_ok(i)) retry.push_back(i);
       }
       if (!retry.empty()) {
@@ -308,7 +315,8 @@ void FeatureTracker::AddFrame(long long frame, const float* grey, const FrameGeo
     cv::parallel_for_(cv::Range(0, int(n)), [&](const cv::Range& r) {
       for (int i = r.start; i < r.end; ++i) {
         // Predicted out of the trackable area: the feature left the frame.
-        if (!m.Allowed(Eigen::Vector2d(pred[size_t(i)].x, pred[size_t(i)].y))) {
+        const Track& tr = m.tracks[size_t(i)];
+        if (!m.Allowed(Eigen::Vector2d(pred[size_t(i)].x, pred[size_t(i)].y), tr.tpl.half)) {
           verdict[size_t(i)] = 4;
           continue;
         }
@@ -321,18 +329,17 @@ void FeatureTracker::AddFrame(long long frame, const float* grey, const FrameGeo
           continue;
         }
         const Eigen::Vector2d klt(p1[size_t(i)].x, p1[size_t(i)].y);
-        if (!m.Allowed(klt)) {
+        if (!m.Allowed(klt, tr.tpl.half)) {
           verdict[size_t(i)] = 4;
           continue;
         }
-        const Track& tr = m.tracks[size_t(i)];
         AlignResult a = AlignTemplate(tr.tpl, cur_plane, klt, 10, 5e-3, tr.A);
         if (a.ok) a.ncc = appearance_ncc(tr, a);
         if (!a.ok || (a.p - klt).norm() > opt.refine_max_px || a.ncc < opt.min_ncc) {
           verdict[size_t(i)] = 3;
           continue;
         }
-        if (!m.Allowed(a.p)) {
+        if (!m.Allowed(a.p, tr.tpl.half)) {
           verdict[size_t(i)] = 4;
           continue;
         }
@@ -379,7 +386,7 @@ void FeatureTracker::AddFrame(long long frame, const float* grey, const FrameGeo
       t.A = al[i].A;
       if (al[i].ncc < opt.rekey_ncc) {
         FeatureTemplate fresh;
-        if (MakeTemplate(cur_plane, t.uv, opt.template_half, &fresh) && fresh.h_ok) {
+        if (MakeTemplate(cur_plane, t.uv, t.tpl.half, &fresh) && fresh.h_ok) {
           t.tpl = std::move(fresh);
           t.tpl_noise_var = noise_var;
           t.A.setIdentity();
@@ -434,7 +441,7 @@ void FeatureTracker::AddFrame(long long frame, const float* grey, const FrameGeo
     } else {
       m.Mask().copyTo(mask);
     }
-    const int b = opt.border_px + opt.template_half + 2;
+    const int b = opt.border_px + opt.template_half_min + 2;
     mask.rowRange(0, b) = 0;
     mask.rowRange(m.height - b, m.height) = 0;
     mask.colRange(0, b) = 0;
@@ -471,9 +478,39 @@ void FeatureTracker::AddFrame(long long frame, const float* grey, const FrameGeo
       cv::goodFeaturesToTrack(cur_u8, corners, 4 * opt.target_features, opt.quality_level,
                               opt.min_distance_px, mask, quality, 3, 3, false);
       if (!quality.empty()) m.best_response = *std::max_element(quality.begin(), quality.end());
+      // The cells' shares: a cell with fewer corners than its share leaves
+      // the rest to the others -- the per-cell cap is the largest one (at
+      // least the equal share) whose corners fit the features still wanted,
+      // no cap when all of them fit -- so a plate with texture in a few
+      // cells is not held to the equal share, while the grid still spreads
+      // the features where corners are plentiful.
+      const int wanted = std::max(0, opt.target_features - live);
+      std::vector<int> found(size_t(cells), 0);
+      for (const auto& c : corners) ++found[size_t(cell_of(c.x, c.y))];
+      auto taken = [&](int cell_cap) {
+        long long sum = 0;
+        for (int c = 0; c < cells; ++c) {
+          sum += std::min(found[size_t(c)], std::max(0, cell_cap - count[size_t(c)]));
+        }
+        return sum;
+      };
+      int cell_cap = cap;
+      if (taken(cap) < wanted) {
+        int hi = cap + int(corners.size());
+        if (taken(hi) <= wanted) {
+          cell_cap = hi;
+        } else {
+          int lo = cap;  // taken(lo) <= wanted < taken(hi)
+          while (hi - lo > 1) {
+            const int mid = lo + (hi - lo) / 2;
+            (taken(mid) <= wanted ? lo : hi) = mid;
+          }
+          cell_cap = lo;
+        }
+      }
       for (const auto& c : corners) {
         const int cell = cell_of(c.x, c.y);
-        if (count[size_t(cell)] >= cap) continue;
+        if (count[size_t(cell)] >= cell_cap) continue;
         ++count[size_t(cell)];
         chosen.push_back(c);
       }
@@ -505,9 +542,19 @@ void FeatureTracker::AddFrame(long long frame, const float* grey, const FrameGeo
     for (const auto& c : chosen) {
       Track t;
       t.uv = Eigen::Vector2d(c.x, c.y);
-      if (!m.Allowed(t.uv) || !MakeTemplate(cur_plane, t.uv, opt.template_half, &t.tpl) ||
-          !t.tpl.h_ok) {
+      // The largest template that fits here (down to template_half_min).
+      const double edge = std::min(std::min(t.uv.x(), t.uv.y()),
+                                   std::min(m.width - 1 - t.uv.x(), m.height - 1 - t.uv.y()));
+      const int half =
+          std::min(opt.template_half, int(std::floor(edge)) - opt.border_px - 2);
+      if (half < opt.template_half_min || !m.Allowed(t.uv, half) ||
+          !MakeTemplate(cur_plane, t.uv, half, &t.tpl) || !t.tpl.h_ok) {
         continue;
+      }
+      if (opt.centre_min_variance) {
+        CentreOnMinimumVariance(&t.tpl, opt.centre_max_shift_px, opt.centre_min_gain);
+        t.uv = t.tpl.f;
+        if (!t.tpl.h_ok || !m.Allowed(t.uv, half)) continue;
       }
       t.tpl_noise_var = noise_var;
       t.id = m.next_id++;

@@ -7,6 +7,51 @@
 
 namespace pt::tracker {
 
+namespace {
+
+// H = sum_i J_i J_i^T about the template's feature point (offsets d_i = x0 +
+// (x, y)), and whether it is invertible with margin.
+void ComputeHessian(FeatureTemplate* tpl) {
+  const int side = 2 * tpl->half + 1;
+  tpl->H.setZero();
+  size_t k = 0;
+  for (int y = 0; y < side; ++y) {
+    for (int x = 0; x < side; ++x, ++k) {
+      const double dx = tpl->x0.x() + x, dy = tpl->x0.y() + y;
+      const double gx = tpl->gx[k], gy = tpl->gy[k];
+      Eigen::Matrix<double, 6, 1> J;
+      J << gx * dx, gx * dy, gy * dx, gy * dy, gx, gy;
+      tpl->H.selfadjointView<Eigen::Lower>().rankUpdate(J);
+    }
+  }
+  tpl->H = tpl->H.selfadjointView<Eigen::Lower>();
+  // Invertible with margin: the smallest eigenvalue above 1e-6 of the largest.
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(tpl->H,
+                                                                       Eigen::EigenvaluesOnly);
+  tpl->h_ok = es.eigenvalues()(0) > 1e-6 * es.eigenvalues()(5) && es.eigenvalues()(5) > 0;
+}
+
+}  // namespace
+
+bool CentreOnMinimumVariance(FeatureTemplate* tpl, double max_shift_px, double min_gain) {
+  if (!tpl->h_ok) return false;
+  const Eigen::Matrix<double, 6, 6> S =
+      tpl->H.ldlt().solve(Eigen::Matrix<double, 6, 6>::Identity());
+  const Eigen::Matrix2d Q = S.block<2, 2>(0, 0) + S.block<2, 2>(2, 2);
+  const Eigen::Vector2d v = S.block<2, 1>(0, 4) + S.block<2, 1>(2, 5);
+  Eigen::Vector2d c = -Q.ldlt().solve(v);
+  if (!c.allFinite()) return false;
+  c = c.cwiseMax(-max_shift_px).cwiseMin(max_shift_px);
+  const double v0 = S(4, 4) + S(5, 5);  // at f
+  const double vc = v0 + c.dot(Q * c) + 2 * c.dot(v);
+  if (!(vc > 0 && v0 >= min_gain * vc)) return false;
+  tpl->f += c;
+  tpl->x0 -= c;
+  tpl->shift += c;
+  ComputeHessian(tpl);
+  return true;
+}
+
 bool MakeTemplate(const FloatPlane& image, const Eigen::Vector2d& f, int half,
                   FeatureTemplate* tpl) {
   const int cx = int(std::lround(f.x())), cy = int(std::lround(f.y()));
@@ -29,22 +74,8 @@ bool MakeTemplate(const FloatPlane& image, const Eigen::Vector2d& f, int half,
       tpl->gy[k] = 0.5f * (image.at(x, y + 1) - image.at(x, y - 1));
     }
   }
-  tpl->H.setZero();
-  k = 0;
-  for (int y = 0; y < side; ++y) {
-    for (int x = 0; x < side; ++x, ++k) {
-      const double dx = tpl->x0.x() + x, dy = tpl->x0.y() + y;
-      const double gx = tpl->gx[k], gy = tpl->gy[k];
-      Eigen::Matrix<double, 6, 1> J;
-      J << gx * dx, gx * dy, gy * dx, gy * dy, gx, gy;
-      tpl->H.selfadjointView<Eigen::Lower>().rankUpdate(J);
-    }
-  }
-  tpl->H = tpl->H.selfadjointView<Eigen::Lower>();
-  // Invertible with margin: the smallest eigenvalue above 1e-6 of the largest.
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(tpl->H,
-                                                                       Eigen::EigenvaluesOnly);
-  tpl->h_ok = es.eigenvalues()(0) > 1e-6 * es.eigenvalues()(5) && es.eigenvalues()(5) > 0;
+  tpl->shift.setZero();
+  ComputeHessian(tpl);
   return true;
 }
 
@@ -111,7 +142,9 @@ AlignResult AlignTemplate(const FeatureTemplate& tpl, const FloatPlane& image,
   const float* const T = tpl.value.data();
   const float* const GX = tpl.gx.data();
   const float* const GY = tpl.gy.data();
-  const double ext = tpl.half + 1.0;  // |d| bound of the template offsets
+  // |d| bound of the template offsets (+1), the point moved by shift.
+  const double ext =
+      tpl.half + 1.0 + std::max(std::abs(tpl.shift.x()), std::abs(tpl.shift.y()));
   auto sample = [&](const Eigen::Matrix2d& A, const Eigen::Vector2d& p) {
     // The warped patch's bounding box must stay inside the bilinear domain.
     const double rx = ext * (std::abs(A(0, 0)) + std::abs(A(0, 1)));

@@ -50,12 +50,32 @@ struct FeatureTemplate {
   std::vector<float> value, gx, gy;              // (2h+1)^2 each, row-major
   Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();  // sum J J^T
   bool h_ok = false;  // H invertible (textured enough for the affine warp)
+  // The feature point's offset from where MakeTemplate put it (the centre of
+  // the pixel block up to rounding): CentreOnMinimumVariance; zero otherwise.
+  Eigen::Vector2d shift = Eigen::Vector2d::Zero();
 };
 
 // Takes the template around f (sub-pixel) from image; false if it does not
 // fit inside the image with a 1-pixel margin.
 bool MakeTemplate(const FloatPlane& image, const Eigen::Vector2d& f, int half,
                   FeatureTemplate* tpl);
+
+// Moves the template's feature point f (the centre of the affine warp: the
+// point that is tracked) to the point of the patch whose aligned position
+// varies least under white noise, keeping the same pixels. The aligned warp
+// (dA, dp) has covariance s^2 H^-1; the point at offset c from f is
+// p + A c, whose error is dA c + dp, so with S = H^-1 (ordered [A00 A01 A10
+// A11 px py])
+//   E|dA c + dp|^2 / s^2 = c^T Q c + 2 c^T v + S_px,px + S_py,py,
+//   Q = S_{A00 A01} + S_{A10 A11} (2 x 2 blocks),  v = S_{A0., px} + S_{A1., py},
+//   c* = -Q^-1 v  (each axis limited to max_shift_px).
+// About c* the estimated position does not carry the noise of the four
+// affine parameters (to first order); about a corner whose texture lies to
+// one side of it the two differ by a pixel or two. The point moves only if
+// that divides the predicted variance by at least min_gain (a symmetric
+// patch -- a mark, a cross -- keeps its detected point): f <- f + c*,
+// x0 <- x0 - c*, shift = c*, H and h_ok recomputed. Returns whether it moved.
+bool CentreOnMinimumVariance(FeatureTemplate* tpl, double max_shift_px, double min_gain);
 
 struct AlignResult {
   Eigen::Vector2d p = Eigen::Vector2d::Zero();

@@ -79,7 +79,20 @@ struct TrackOptions {
   int klt_window = 21;                // KLT window side, pixels
   int klt_levels = 3;                 // pyramid levels above the base
   double fb_max_px = 0.5;             // forward-backward disagreement limit
-  int template_half = 7;              // reference template (2h+1)^2
+  // Reference template (2h+1)^2 pixels; near the image edge a feature's
+  // template is as large as fits there, down to template_half_min (the
+  // detection margin: border_px + template_half_min + 2).
+  int template_half = 10;
+  int template_half_min = 7;
+  // Each new template's feature point moves (by at most centre_max_shift_px
+  // per axis) to the point of its patch whose aligned position varies least
+  // under noise, when that divides the predicted variance by at least
+  // centre_min_gain (template_align.h CentreOnMinimumVariance): the noise of
+  // the affine part then does not move the tracked point. false: the
+  // detected corner is tracked.
+  bool centre_min_variance = true;
+  double centre_max_shift_px = 3.0;
+  double centre_min_gain = 1.2;
   double refine_max_px = 2.0;
   // Reference template: a feature ends when its correlation with the
   // (affinely warped) reference falls below min_ncc; below rekey_ncc (>=
