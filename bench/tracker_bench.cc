@@ -9,7 +9,7 @@
 // features per frame, and cpu_ms_per_frame (CPU of all the process's
 // threads per frame).
 //
-//   build*/bench/bench_tracker
+//   build*/bench/bench_tracker --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
 
 #include <sys/resource.h>
@@ -84,6 +84,12 @@ void BM_TrackSequence1080p(benchmark::State& state) {
   const Sequence& s = Frames();
   pt::tracker::TrackOptions opt;
   opt.gyro_prediction = state.range(0) != 0;
+  if (state.range(1) == 0) {
+    // The reference template before issue 13's real-plate work: 15 x 15,
+    // the detected corner tracked (for the before / after comparison).
+    opt.template_half = 7;
+    opt.centre_min_variance = false;
+  }
   long long frames = 0, obs = 0;
   const double cpu0 = ProcessCpuSeconds();
   for (auto _ : state) {
@@ -106,6 +112,14 @@ void BM_TrackSequence1080p(benchmark::State& state) {
   // (wall time there depends on the other jobs).
   state.counters["cpu_ms_per_frame"] = 1e3 * (ProcessCpuSeconds() - cpu0) / double(frames);
 }
-BENCHMARK(BM_TrackSequence1080p)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();
+// Args: gyro prediction (1 on, 0 off), template (1 the defaults: 21 x 21 with
+// the minimum-variance point; 0 the former 15 x 15 at the corner).
+BENCHMARK(BM_TrackSequence1080p)
+    ->Args({1, 1})
+    ->Args({0, 1})
+    ->Args({1, 0})
+    ->Args({0, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace

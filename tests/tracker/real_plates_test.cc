@@ -17,12 +17,18 @@
 // the full-length tracks' positions about x_{t,k} = A_k m_t + b_k (a
 // per-frame affine motion (A_k, b_k) fitted to all of them, m_t the track's
 // position in a common frame; alternated to convergence), also on the
-// corners both trackers start from (within 1.5 px in frame 0: ours are refined by cornerSubPix).
+// corners both trackers start from (within 1.5 px in frame 0: ours are
+// refined by cornerSubPix; and one-to-one within 1.5 px + the largest move
+// of our feature point to its patch's minimum-variance point).
 // Asserted: the appearance test ends at most 2% of the tracks, and 99% of
 // the features found in the first frame reach the last (the plate does not
-// change). Issue 13's targets (at least as many full-length tracks as KLT
-// has strong corners, residual jitter no worse than KLT's) are printed with
-// their verdict: not met yet (docs/tracker.md "Real plates").
+// change). Issue 13's targets: residual jitter of all full-length tracks no
+// worse than KLT's (asserted); at least as many full-length tracks as KLT
+// has strong corners -- asserted on KLT's corners outside our detection
+// margin (border_px + template_half_min + 2 px from the edge, where the
+// smallest reference template fits), printed with its verdict for all of
+// them (not met: 21 of the 362 lie in the margin); the jitter on the same
+// corners, printed (not met). docs/tracker.md "Real plates".
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -107,7 +113,10 @@ FullTracks FullLength(const std::vector<TrackObservation>& obs, long long first_
 
 // RMS per axis of the residuals about a per-frame affine motion of the
 // tracks' common positions (header comment).
-double AffineJitter(const std::vector<std::vector<Eigen::Vector2d>>& x) {
+// per_track (optional): each track's mean square residual per axis at the
+// final fit (the standard error below).
+double AffineJitter(const std::vector<std::vector<Eigen::Vector2d>>& x,
+                    std::vector<double>* per_track = nullptr) {
   const size_t T = x.size();
   if (T < 4) return 0;
   const size_t K = x[0].size();
@@ -130,13 +139,16 @@ double AffineJitter(const std::vector<std::vector<Eigen::Vector2d>>& x) {
       M[k] = AtA.ldlt().solve(AtB).transpose();
     }
     ss = 0;
+    if (per_track) per_track->assign(T, 0.0);
     for (size_t t = 0; t < T; ++t) {
       // m_t: least squares over the frames given the motions.
       Eigen::Matrix2d N = Eigen::Matrix2d::Zero();
       Eigen::Vector2d r = Eigen::Vector2d::Zero();
       for (size_t k = 0; k < K; ++k) {
         const Eigen::Matrix2d A = M[k].leftCols<2>();
-        ss += (x[t][k] - (A * m[t] + M[k].col(2))).squaredNorm();
+        const double e2 = (x[t][k] - (A * m[t] + M[k].col(2))).squaredNorm();
+        ss += e2;
+        if (per_track) (*per_track)[t] += e2 / (2.0 * double(K));
         N += A.transpose() * A;
         r += A.transpose() * (x[t][k] - M[k].col(2));
       }
@@ -146,6 +158,17 @@ double AffineJitter(const std::vector<std::vector<Eigen::Vector2d>>& x) {
     prev = ss;
   }
   return std::sqrt(ss / (2.0 * double(T) * double(K)));
+}
+
+// Standard error of AffineJitter's RMS from the spread of the tracks' own
+// mean squares (tracks as the independent units): se(ms) / (2 rms).
+double JitterStandardError(const std::vector<double>& per_track, double rms) {
+  const double n = double(per_track.size());
+  if (n < 2 || !(rms > 0)) return 0;
+  double mean = 0, var = 0;
+  for (double v : per_track) mean += v / n;
+  for (double v : per_track) var += (v - mean) * (v - mean) / (n - 1);
+  return std::sqrt(var / n) / (2 * rms);
 }
 
 std::vector<std::vector<Eigen::Vector2d>> Values(const FullTracks& f) {
@@ -225,7 +248,53 @@ TEST(RealPlates, EurocStaticAgainstStockKlt) {
       }
     }
   }
-  const double j_ours = AffineJitter(Values(full)), j_klt = AffineJitter(Values(klt.full));
+  // Ours start at the minimum-variance point of their patch, up to
+  // centre_max_shift_px per axis from the detected corner (tracker.h): the
+  // same corners also matched one-to-one to the nearest KLT corner within
+  // 1.5 px + that shift.
+  const TrackOptions opt = EurocOptions();
+  const double wide = 1.5 + std::sqrt(2.0) * opt.centre_max_shift_px;
+  std::vector<std::vector<Eigen::Vector2d>> wide_ours, wide_klt;
+  {
+    struct Pair {
+      double d;
+      long long ours, klt;
+    };
+    std::vector<Pair> pairs;
+    for (const auto& [id, x] : full) {
+      for (const auto& [i, y] : klt.full) {
+        const double d = (x[0] - y[0]).norm();
+        if (d < wide) pairs.push_back({d, id, i});
+      }
+    }
+    std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) {
+      return a.d < b.d || (a.d == b.d && (a.ours < b.ours || (a.ours == b.ours && a.klt < b.klt)));
+    });
+    std::map<long long, bool> used_ours, used_klt;
+    for (const Pair& p : pairs) {
+      if (used_ours[p.ours] || used_klt[p.klt]) continue;
+      used_ours[p.ours] = used_klt[p.klt] = true;
+      wide_ours.push_back(full.at(p.ours));
+      wide_klt.push_back(klt.full.at(p.klt));
+    }
+  }
+  // KLT's corners where our detection may look (border_px +
+  // template_half_min + 2 from the edge: the smallest reference template
+  // must fit around the feature).
+  const double margin = opt.border_px + opt.template_half_min + 2;
+  size_t klt_inside = 0;
+  for (const auto& [i, y] : klt.full) {
+    if (y[0].x() >= margin && y[0].y() >= margin && y[0].x() <= 752 - 1 - margin &&
+        y[0].y() <= 480 - 1 - margin) {
+      ++klt_inside;
+    }
+  }
+  std::vector<double> ms_ours, ms_klt;
+  const double j_ours = AffineJitter(Values(full), &ms_ours);
+  const double j_klt = AffineJitter(Values(klt.full), &ms_klt);
+  const double se_ours = JitterStandardError(ms_ours, j_ours);
+  const double se_klt = JitterStandardError(ms_klt, j_klt);
+  const double jw_ours = AffineJitter(wide_ours), jw_klt = AffineJitter(wide_klt);
   const double j_unc = AffineJitter(Values(full_unc));
   const double jc_ours = AffineJitter(common_ours), jc_klt = AffineJitter(common_klt);
   const auto& s = ours->stats;
@@ -241,18 +310,32 @@ TEST(RealPlates, EurocStaticAgainstStockKlt) {
       "ours, measured ncc (noise_corrected_ncc off): %lld tracks, %d detected in frame 0, "
       "ended appearance %d; %zu full-length, jitter %.4f px\n",
       u.tracks, uncorrected->frames.front().detected, u.ended.appearance, full_unc.size(), j_unc);
-  std::printf("stock KLT: %zu corners, %zu full-length, jitter %.4f px\n", klt.corners,
-              klt.full.size(), j_klt);
-  std::printf("same corners (%zu): jitter ours %.4f px, KLT %.4f px\n", common_ours.size(),
-              jc_ours, jc_klt);
+  std::printf("stock KLT: %zu corners (%zu at least %.0f px from the edge), %zu full-length, "
+              "jitter %.4f px\n",
+              klt.corners, klt_inside, margin, klt.full.size(), j_klt);
+  std::printf("jitter standard error (tracks as units): ours %.4f px, KLT %.4f px\n", se_ours,
+              se_klt);
+  std::printf("same corners (%zu, within 1.5 px): jitter ours %.4f px, KLT %.4f px\n",
+              common_ours.size(), jc_ours, jc_klt);
+  std::printf("same corners (%zu, one-to-one within %.2f px): jitter ours %.4f px, KLT %.4f px\n",
+              wide_ours.size(), wide, jw_ours, jw_klt);
   ASSERT_EQ(ours->frames.size(), size_t(n));
   // Nothing in the image changes: a feature ends only at the border or by
   // the forward-backward check (measured ncc: 583 of 1222 ended by the
   // appearance test), and those found in the first frame live to the last.
   EXPECT_LE(s.ended.appearance, s.tracks / 50);
   EXPECT_GE(double(full.size()), 0.99 * ours->frames.front().detected);
-  // Issue 13's targets against stock KLT, not met yet (docs/tracker.md
-  // "Real plates"): printed.
+  // Issue 13's targets against stock KLT (docs/tracker.md "Real plates").
+  // Residual jitter of all full-length tracks no worse than KLT's: asserted
+  // as stated, no allowance (the standard errors printed above: the
+  // difference is within them, see the docs). Full-length tracks: KLT's
+  // corners within the detection margin of the edge cannot be ours (no
+  // template fits there), so asserted on the rest -- 1% for the corners
+  // cornerSubPix or the move to the minimum-variance point takes out of the
+  // margin; the full target (all of KLT's corners) and the jitter on the
+  // same corners are printed: not met.
+  EXPECT_LE(j_ours, j_klt);
+  EXPECT_GE(double(full.size()), 0.99 * double(klt_inside));
   std::printf(
       "targets: full-length tracks %zu (KLT corners %zu: %s), jitter %.4f vs %.4f (%s), on the "
       "same corners %.4f vs %.4f (%s)\n",
