@@ -45,8 +45,13 @@
 //     mask of free space: over the whole frame when fewer than half the
 //     target live, else per open cell with the absolute response floor of
 //     the last full-frame detection; then cv::cornerSubPix), away from live
-//     features, the border and the user mask. New ids count up from 0 and
-//     are never reused.
+//     features, the border and the user mask; in a full-frame detection the
+//     shares a cell cannot fill go to the others (the largest per-cell cap
+//     whose corners fit the features wanted). The reference template is
+//     (2 template_half + 1)^2 pixels, smaller near the edge (down to
+//     template_half_min), and its feature point -- the tracked point -- moves
+//     to the patch's minimum-variance point (template_align.h
+//     CentreOnMinimumVariance). New ids count up from 0 and are never reused.
 // TrackShot leaves out tracks shorter than min_track_length.
 // A gap in the frame numbers (a missing image) ends every track.
 #pragma once
