@@ -45,8 +45,13 @@
 //     mask of free space: over the whole frame when fewer than half the
 //     target live, else per open cell with the absolute response floor of
 //     the last full-frame detection; then cv::cornerSubPix), away from live
-//     features, the border and the user mask. New ids count up from 0 and
-//     are never reused.
+//     features, the border and the user mask; in a full-frame detection the
+//     shares a cell cannot fill go to the others (the largest per-cell cap
+//     whose corners fit the features wanted). The reference template is
+//     (2 template_half + 1)^2 pixels, smaller near the edge (down to
+//     template_half_min), and its feature point -- the tracked point -- moves
+//     to the patch's minimum-variance point (template_align.h
+//     CentreOnMinimumVariance). New ids count up from 0 and are never reused.
 // TrackShot leaves out tracks shorter than min_track_length.
 // A gap in the frame numbers (a missing image) ends every track.
 #pragma once
@@ -79,7 +84,20 @@ struct TrackOptions {
   int klt_window = 21;                // KLT window side, pixels
   int klt_levels = 3;                 // pyramid levels above the base
   double fb_max_px = 0.5;             // forward-backward disagreement limit
-  int template_half = 7;              // reference template (2h+1)^2
+  // Reference template (2h+1)^2 pixels; near the image edge a feature's
+  // template is as large as fits there, down to template_half_min (the
+  // detection margin: border_px + template_half_min + 2).
+  int template_half = 10;
+  int template_half_min = 7;
+  // Each new template's feature point moves (by at most centre_max_shift_px
+  // per axis) to the point of its patch whose aligned position varies least
+  // under noise, when that divides the predicted variance by at least
+  // centre_min_gain (template_align.h CentreOnMinimumVariance): the noise of
+  // the affine part then does not move the tracked point. false: the
+  // detected corner is tracked.
+  bool centre_min_variance = true;
+  double centre_max_shift_px = 3.0;
+  double centre_min_gain = 1.2;
   double refine_max_px = 2.0;
   // Reference template: a feature ends when its correlation with the
   // (affinely warped) reference falls below min_ncc; below rekey_ncc (>=
