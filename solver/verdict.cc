@@ -77,10 +77,12 @@ SolveVerdict AssessSolve(const SolverInput& in, const SolveResult& res, bool use
     }
   }
   // Frames.
-  if (nf == 0 || v.frames_solved < 2 || 2 * v.frames_solved < nf) {
+  if (nf == 0 || v.frames_solved < 2 ||
+      double(nf - v.frames_solved) > o.failed_unsolved_fraction * nf) {
     add("frames", VerdictLevel::kFailed,
-        std::to_string(v.frames_solved) + " of " + std::to_string(nf) +
-            " frames solved (fewer than half)",
+        std::to_string(nf - v.frames_solved) + " of " + std::to_string(nf) +
+            " frames not solved (more than " + Fmt(100 * o.failed_unsolved_fraction) +
+            " %): " + FrameList(unsolved),
         unsolved);
   } else if (!unsolved.empty()) {
     add("frames", VerdictLevel::kDegraded,
@@ -282,6 +284,23 @@ SolveVerdict AssessSolve(const SolverInput& in, const SolveResult& res, bool use
     add("scale", VerdictLevel::kDegraded,
         "the metric scale is weakly determined (relative sigma " +
             Fmt(100 * res.scale_sigma_rel) + " %)");
+  }
+  // Several independent signs that the solution disagrees with the tracks
+  // (frames dropped, inliers lost, residuals high, the path jumping): each
+  // alone may be a hard shot, together they are a failed solve (issue 15: a
+  // 2 s IMU gap and a saturated gyro gave rotation errors of 60-75 deg with
+  // three of them at "degraded").
+  int signs = 0;
+  for (const char* check : {"frames", "inliers", "residuals", "jump"}) {
+    signs += std::any_of(v.reasons.begin(), v.reasons.end(), [&](const VerdictReason& r) {
+      return r.check == check;
+    });
+  }
+  if (signs >= 3 && v.level < VerdictLevel::kFailed) {
+    add("consistency", VerdictLevel::kFailed,
+        std::to_string(signs) +
+            " independent signs that the solution disagrees with the tracks (frames, inliers, "
+            "residuals, jumps above): not a camera solve");
   }
   return v;
 }

@@ -14,8 +14,8 @@
 //
 // The checks, in terms of the result and the input (thresholds in
 // VerdictOptions, chosen for a matchmove plate of 0.1-0.5 px track noise):
-//  - frames: any frame not solved -> degraded; fewer than half (or fewer
-//    than 2) solved -> failed.
+//  - frames: any frame not solved -> degraded; more than a fifth not
+//    solved (or fewer than 2 solved) -> failed.
 //  - inliers: fraction of observations kept < degraded_inlier_fraction ->
 //    degraded, < failed_inlier_fraction -> failed.
 //  - residuals: the inliers' per-axis RMS > degraded_rms_px -> degraded,
@@ -38,6 +38,9 @@
 //    rest the inertial increments change with td only through the sensor
 //    noise at the window bounds, so the solve's td sigma is the noise's) and
 //    the tilt rests on the accelerometer-bias prior.
+//  - consistency: three or more of frames / inliers / residuals / jump at
+//    degraded -> failed (together they are not a hard shot but a wrong
+//    solution).
 //  - uncertainty: the covariance not computed (not positive definite) ->
 //    degraded; with the IMU, the noise estimate (variance components) not
 //    settled (the last estimate beyond 3 relative sigmas of the factors the
@@ -57,6 +60,7 @@ namespace pt {
 struct SolveResult;  // solver/solve.h (which holds a SolveVerdict)
 
 struct VerdictOptions {
+  double failed_unsolved_fraction = 0.2;
   double degraded_inlier_fraction = 0.8, failed_inlier_fraction = 0.5;
   double degraded_rms_px = 1.5, failed_rms_px = 6.0;
   double jump_factor = 25.0, jump_min_m = 0.5;

@@ -3,8 +3,10 @@
 // 24 fps, 60 points 4-6 m in front, every point seen in every frame, all
 // inliers at 0.3 px, covariance computed. As built: good. Then one change
 // each, and the level and the check it must name:
-//  - 3 frames not solved -> degraded "frames", the frames listed;
-//  - 7 of 12 not solved -> failed "frames";
+//  - 2 frames not solved -> degraded "frames", the frames listed;
+//  - 3 of 12 (more than a fifth) not solved -> failed "frames";
+//  - frames, inliers and residuals degraded together -> failed
+//    "consistency";
 //  - a frame thrown 25,000 km away -> failed "jump" naming it;
 //  - a 5 m jump in a 0.1 m-a-frame path -> degraded "jump" (a 2 m one,
 //    20x the median step, is not: the bound is 25x);
@@ -96,13 +98,13 @@ TEST(Verdict, GoodAsBuilt) {
 
 TEST(Verdict, UnsolvedFrames) {
   Case c = Build();
-  for (int k : {3, 4, 9}) c.res.frames[k].solved = false;
+  for (int k : {3, 9}) c.res.frames[k].solved = false;
   SolveVerdict v = AssessSolve(c.in, c.res, true);
   EXPECT_EQ(v.level, VerdictLevel::kDegraded);
   ASSERT_TRUE(Names(v, "frames", VerdictLevel::kDegraded));
-  EXPECT_EQ(v.reasons.front().frames, (std::vector<long long>{1004, 1005, 1010}));
+  EXPECT_EQ(v.reasons.front().frames, (std::vector<long long>{1004, 1010}));
   EXPECT_EQ(VerdictExitCode(v.level), 2);
-  for (int k : {0, 1, 2, 5}) c.res.frames[k].solved = false;
+  c.res.frames[4].solved = false;  // 3 of 12: more than a fifth
   v = AssessSolve(c.in, c.res, true);
   EXPECT_EQ(v.level, VerdictLevel::kFailed);
   EXPECT_TRUE(Names(v, "frames", VerdictLevel::kFailed));
@@ -138,6 +140,18 @@ TEST(Verdict, StaticCameraHasNoParallax) {
   const SolveVerdict vo = AssessSolve(c.in, c.res, false);
   EXPECT_NE(std::find(vo.not_determined.begin(), vo.not_determined.end(), "positions"),
             vo.not_determined.end());
+}
+
+TEST(Verdict, SeveralSignsTogetherFail) {
+  Case c = Build();
+  c.res.frames[5].solved = false;
+  c.res.rms_px = 2.0;
+  SolveVerdict v = AssessSolve(c.in, c.res, true);
+  EXPECT_EQ(v.level, VerdictLevel::kDegraded);  // two signs
+  c.res.inliers = int(0.7 * c.res.observations);
+  v = AssessSolve(c.in, c.res, true);
+  EXPECT_TRUE(Names(v, "consistency", VerdictLevel::kFailed));
+  EXPECT_EQ(v.level, VerdictLevel::kFailed);
 }
 
 TEST(Verdict, ResidualsAndInliers) {
