@@ -9,8 +9,10 @@
 // - DetectStaticStretch on a stream at rest then turning;
 // - the euroc_replay mid_flight cut (real IMU, gyro bias 0.076 rad/s): every
 //   frame solved, the rotations' shape <= 0.05 deg after
-//   AlignMode::kRigidFromRotations, the init's |g| within 0.5 m/s^2 of 9.81
-//   (positions printed, not asserted: see the test).
+//   AlignMode::kRigidFromRotations, the init's |g| within 0.5 m/s^2 of 9.81,
+//   the gravity within 3 reported tilt sigmas, the positions within 2 mm
+//   after a similarity (after yaw + translation printed: the metric scale
+//   is 0.95 % off the Vicon truth, see the test).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -213,11 +215,18 @@ TEST(GyroBiasInit, EurocReplayMidFlightSolves) {
   EXPECT_NEAR(init.gravity_norm, 9.81, 0.5);
   EXPECT_EQ(solved, int(r.value().frames.size()));
   EXPECT_EQ(size_t(300), r.value().frames.size());
-  // Position: the 1.5 cm target is NOT met and not asserted: 1.58 cm after
-  // yaw + translation, 1.52 cm after the rigid alignment from the rotations.
-  // The error is the final solve's tilt (0.26 deg, ~4 of its reported
-  // sigmas), the same from a worse init; docs/solver.md "Initialisation".
+  // Position: the 1.5 cm target after yaw + translation is NOT met and not
+  // asserted (1.59 cm): the error is the metric scale, -0.95 % against the
+  // Vicon truth (docs/solver.md "Real recording: what limits the replay").
+  // After a similarity the shape is within 1.0 mm: asserted at 2 mm.
+  const TrajectoryScore sim = AlignAndScore(*est, *truth, AlignMode::kSimilarity);
+  std::cerr << "mid_flight: after a similarity " << sim.position_rmse_m * 100 << " cm, scale "
+            << sim.scale << "\n";
+  EXPECT_LE(sim.position_rmse_m, 0.002);
   EXPECT_LE(rig.rotation_rmse_deg, 0.05);
+  // Gravity within 3 reported tilt sigmas (0.205 deg against 0.078: 2.6;
+  // 4.4 when the IMU noise factors were clamped at 30, the IMU overweighted).
+  EXPECT_LE(ev.value().gravity_rmse_deg, 3.0 * r.value().tilt_sigma_rad * 180.0 / M_PI);
 }
 
 }  // namespace
