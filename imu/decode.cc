@@ -308,6 +308,13 @@ Result<DecodedImu> DecodeImu(const KdiLog& log, const K61Calibration& k61, doubl
         const int64_t t8 = end8 - int64_t(kKdiSamplesPerBurst - 1 - i) * period;
         const Eigen::Vector3d v = s == 0 ? k61.Accel(b.raw[size_t(i)]) : k61.Gyro(b.raw[size_t(i)]);
         samples.push_back({EighthTicksToNs(t8), v});
+        const auto& r = b.raw[size_t(i)];
+        bool clipped = false;
+        for (int16_t c : r) clipped = clipped || c == INT16_MAX || c == INT16_MIN;
+        if (clipped) {
+          (s == 0 ? out.accel_clipped_ns : out.gyro_clipped_ns).push_back(samples.back().t_ns);
+          ++stats.clipped_samples;
+        }
       }
     }
     stats.samples = samples.size();
@@ -316,6 +323,19 @@ Result<DecodedImu> DecodeImu(const KdiLog& log, const K61Calibration& k61, doubl
   }
 
   // ---- summary warnings --------------------------------------------------------
+  std::sort(out.accel_clipped_ns.begin(), out.accel_clipped_ns.end());
+  std::sort(out.gyro_clipped_ns.begin(), out.gyro_clipped_ns.end());
+  for (int s = 0; s < 2; ++s) {
+    const std::vector<int64_t>& c = s == 0 ? out.accel_clipped_ns : out.gyro_clipped_ns;
+    if (c.empty()) continue;
+    std::ostringstream m;
+    m.precision(6);
+    m << path << ": " << c.size() << (s == 0 ? " accelerometer" : " gyro")
+      << " samples at the int16 full scale (the sensor saturated), first at " << double(c.front()) * 1e-9
+      << " s, last at " << double(c.back()) * 1e-9
+      << " s: the solve leaves the frame windows holding them out";
+    rep.warnings.push_back(m.str());
+  }
   if (rep.dropped_polls > 0) {
     rep.warnings.push_back(path + ": " + std::to_string(rep.dropped_polls) +
                            " dropped poll(s) in " + std::to_string(rep.dropped.size()) +

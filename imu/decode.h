@@ -96,6 +96,7 @@ struct SensorStats {
   size_t bursts = 0;           // bursts used
   size_t samples = 0;          // samples output
   size_t rejected_bursts = 0;  // age-check failures, duplicates, overlaps
+  size_t clipped_samples = 0;  // a raw axis at the int16 full scale (saturated)
   double rate_mean_hz = 0;     // 8 / burst interval, over non-gap intervals
   double rate_min_hz = 0, rate_max_hz = 0;
   int64_t first_t_ns = 0, last_t_ns = 0;  // first and last sample time
@@ -125,6 +126,10 @@ struct DecodeReport {
 
 struct DecodedImu {
   std::vector<ImuSample> accel, gyro, mag;  // each ordered by time
+  // Times (ns) of the samples with a raw axis at the int16 full scale
+  // (-32768 or 32767): the sensor saturated, the value is a bound, not a
+  // measurement (issue 15; the solve leaves windows holding one out).
+  std::vector<int64_t> accel_clipped_ns, gyro_clipped_ns;
   std::vector<PollInfo> polls;              // in file order (frames increase)
   DecodeReport report;
 };

@@ -1074,6 +1074,13 @@ FrameWindows PreintegrateFrameWindows(const SolverInput& input, const ImuNoisePa
         LargestSampleGapNs(input.imu.gyro, t0, t1) > max_gap_g) {
       continue;
     }
+    // A saturated sample (int16 full scale) in or next to the window: its
+    // value is a bound, not the motion; not covered either (issue 15).
+    auto clipped_in = [&](const std::vector<int64_t>& c) {
+      const auto it = std::lower_bound(c.begin(), c.end(), t0 - max_gap_a);
+      return it != c.end() && *it <= t1 + max_gap_a;
+    };
+    if (clipped_in(input.imu.accel_clipped_ns) || clipped_in(input.imu.gyro_clipped_ns)) continue;
     ImuBias b;
     if (!bias.empty()) {
       b.accel = Eigen::Vector3d(bias[k][0], bias[k][1], bias[k][2]);

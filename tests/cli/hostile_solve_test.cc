@@ -17,8 +17,8 @@
 //    every frame solved at < 2 mm, or failed clearly (exit 3; today's);
 //  - a 50 ms time offset: td within 4 of its sigmas of 50 ms;
 //  - gyro saturation in a whip (full scale 1.5 rad/s on the handheld, whose
-//    rate peaks above it; 113 samples clipped): every frame at < 2 mm, or
-//    failed clearly (exit 3; today's);
+//    rate peaks above it; 113 samples clipped): the saturation named, every
+//    frame solved, position RMSE < 2 mm (0.54 mm);
 //  - a wrong fps in shot.json (30 for a 24 fps take): the poll times rule,
 //    a warning names shot.json and both rates, position RMSE < 1 mm.
 #include <gtest/gtest.h>
@@ -193,13 +193,14 @@ TEST(HostileSolve, GyroSaturationInAWhip) {
   std::cerr << "clipped: " << params["imu"]["gyro"].dump().substr(0, 300) << "\n";
   const Solved s = SolveAndScore(shot);
   EXPECT_GT(params["imu"]["gyro"]["n_clipped"].get<int>(), 0);
-  // Solved to the truth, or failed clearly (exit 3). Today: failed (17 of 48
-  // frames unsolved, rotations 75 deg off: clipped windows are not yet
-  // treated as gaps; issue 15 note).
-  if (s.code != 3) {
-    EXPECT_EQ(s.report["frames"]["solved"], 48) << s.output;
-    EXPECT_LT(PositionMm(s), 2.0);
-  }
+  // The decoder flags the samples at the int16 full scale and the windows
+  // holding them are left out (before: 17 of 48 frames unsolved, 705 mm,
+  // rotations 75 deg off, exit 2).
+  EXPECT_NE(s.output.find("gyro samples at the int16 full scale"), std::string::npos)
+      << s.output;
+  EXPECT_LE(s.code, 2) << s.output;
+  EXPECT_EQ(s.report["frames"]["solved"], 48) << s.output;
+  EXPECT_LT(PositionMm(s), 2.0);
 }
 
 TEST(HostileSolve, WrongFpsInShotJson) {
