@@ -252,7 +252,7 @@ SolveVerdict AssessSolve(const SolverInput& in, const SolveResult& res, bool use
   }
 
   // Uncertainty and the inertial part.
-  if (!res.covariance_ok) {
+  if (use_imu && !res.covariance_ok) {  // vision-only solves report no sigmas
     add("uncertainty", VerdictLevel::kDegraded,
         "the uncertainties could not be computed (covariance not positive definite): the "
         "reported sigmas are missing");

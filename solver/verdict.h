@@ -41,8 +41,8 @@
 //  - consistency: three or more of frames / inliers / residuals / jump at
 //    degraded -> failed (together they are not a hard shot but a wrong
 //    solution).
-//  - uncertainty: the covariance not computed (not positive definite) ->
-//    degraded; with the IMU, the noise estimate (variance components) not
+//  - uncertainty: with the IMU, the covariance not computed (not positive
+//    definite) -> degraded (vision-only solves report no sigmas); with the IMU, the noise estimate (variance components) not
 //    settled (the last estimate beyond 3 relative sigmas of the factors the
 //    final solve used) or beyond max_imu_variance_factor (the IMU ~30x worse
 //    than its class in sigma: the inertial part explains nothing) ->

@@ -171,6 +171,8 @@ TEST(Verdict, UncertaintyDepthsAndImu) {
   Case c = Build();
   c.res.covariance_ok = false;
   EXPECT_TRUE(Names(AssessSolve(c.in, c.res, true), "uncertainty", VerdictLevel::kDegraded));
+  // Vision only: no sigmas are reported, none are missing.
+  EXPECT_FALSE(Names(AssessSolve(c.in, c.res, false), "uncertainty", VerdictLevel::kDegraded));
   c = Build();
   for (int j = 0; j < 12; ++j) c.res.state.points[j][2] = -5.0;  // behind every camera
   const SolveVerdict vd = AssessSolve(c.in, c.res, true);
