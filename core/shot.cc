@@ -4,6 +4,8 @@
 #include <cstring>
 #include <cmath>
 #include <fstream>
+#include <iomanip>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 namespace pt {
@@ -30,27 +32,53 @@ Result<ShotManifest> ReadShotManifest(const std::string& shot_dir) {
     return R::Fail(path + ": key 'format' missing or not \"pupiltrack-shot/1\"");
   }
   ShotManifest m;
-  auto number = [&](const nlohmann::json& obj, const char* key, double& out) -> bool {
-    if (!obj.contains(key) || !obj[key].is_number()) return false;
-    out = obj[key].get<double>();
-    return out > 0 && std::isfinite(out);
+  auto fmt = [](double v) {
+    std::ostringstream o;
+    o << std::setprecision(12) << v;
+    return o.str();
   };
-  if (!number(j, "fps", m.fps)) {
-    return R::Fail(path + ": key 'fps' missing or not a positive number");
+  // A required number in [lo, hi]; `what` names the key in errors.
+  auto number = [&](const nlohmann::json& obj, const char* key, const std::string& what,
+                    double lo, double hi, double& out) -> Status {
+    if (!obj.contains(key) || !obj[key].is_number()) {
+      return Status::Fail(path + ": key '" + what + "' missing or not a positive number");
+    }
+    out = obj[key].get<double>();
+    if (!(out > 0) || !std::isfinite(out)) {
+      return Status::Fail(path + ": key '" + what + "' is " + fmt(out) +
+                          ", not a positive number");
+    }
+    if (out < lo || out > hi) {
+      return Status::Fail(path + ": key '" + what + "' is " + fmt(out) + ", outside the plausible [" +
+                          fmt(lo) + ", " + fmt(hi) + "] (docs/shot_screening.md)");
+    }
+    return Status::Ok();
+  };
+  if (Status st = number(j, "fps", "fps", kShotFpsMin, kShotFpsMax, m.fps); !st) {
+    return R::Fail(st.error());
   }
   if (!j.contains("image") || !j["image"].is_object()) {
     return R::Fail(path + ": key 'image' missing or not an object");
   }
   const auto& img = j["image"];
   for (const char* k : {"width", "height"}) {
-    if (!img.contains(k) || !img[k].is_number_integer() || img[k].get<long long>() <= 0) {
+    if (!img.contains(k) || !img[k].is_number_integer()) {
       return R::Fail(path + ": key 'image." + k + "' missing or not a positive integer");
+    }
+    // Compared as a double: a u64 or i64 beyond int never reaches get<int>.
+    const double v = img[k].get<double>();
+    if (!(v >= 1 && v <= double(kShotImageSideMax))) {
+      return R::Fail(path + ": key 'image." + k + "' is " + img[k].dump() +
+                     ", must be an integer in [1, " + std::to_string(kShotImageSideMax) +
+                     "] pixels (docs/shot_screening.md)");
     }
   }
   m.width = img["width"].get<int>();
   m.height = img["height"].get<int>();
-  if (!number(img, "pixel_pitch_mm", m.pixel_pitch_mm)) {
-    return R::Fail(path + ": key 'image.pixel_pitch_mm' missing or not a positive number");
+  if (Status st = number(img, "pixel_pitch_mm", "image.pixel_pitch_mm", kShotPixelPitchMinMm,
+                         kShotPixelPitchMaxMm, m.pixel_pitch_mm);
+      !st) {
+    return R::Fail(st.error());
   }
   if (!j.contains("lens") || !j["lens"].is_object() || !j["lens"].contains("type") ||
       !j["lens"]["type"].is_string()) {

@@ -106,6 +106,15 @@ Result<std::vector<unsigned char>> FirstBytes(const std::string& path, size_t n)
 }
 
 const unsigned char kPngMagic[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+
+// "PATH: W x H image is larger than the supported 32768 x 32768 (docs/imageio.md)",
+// or empty when the size is within kImageSideMax.
+std::string SizeError(const std::string& path, int64_t w, int64_t h, const char* what) {
+  if (w <= kImageSideMax && h <= kImageSideMax) return std::string();
+  return path + ": " + what + " " + std::to_string(w) + " x " + std::to_string(h) +
+         " is larger than the supported " + std::to_string(kImageSideMax) + " x " +
+         std::to_string(kImageSideMax) + " pixels (docs/imageio.md)";
+}
 const unsigned char kExrMagic[4] = {0x76, 0x2f, 0x31, 0x01};
 
 }  // namespace
@@ -140,6 +149,18 @@ Result<Image> ReadPng(const std::string& path) {
   if (!head) return Result<Image>::Fail(head.error());
   if (head->size() < 8 || !std::equal(kPngMagic, kPngMagic + 8, head->begin())) {
     return Result<Image>::Fail(path + ": not a PNG file (bad signature at byte 0)");
+  }
+  // The size from IHDR (bytes 16-23, big-endian) before any decoding, so that
+  // a damaged or hostile header never asks for gigabytes.
+  auto ihdr = FirstBytes(path, 24);
+  if (!ihdr) return Result<Image>::Fail(ihdr.error());
+  if (ihdr->size() == 24) {
+    auto be32 = [&](size_t o) {
+      return (int64_t((*ihdr)[o]) << 24) | (int64_t((*ihdr)[o + 1]) << 16) |
+             (int64_t((*ihdr)[o + 2]) << 8) | int64_t((*ihdr)[o + 3]);
+    };
+    const std::string e = SizeError(path, be32(16), be32(20), "PNG header (IHDR) gives");
+    if (!e.empty()) return Result<Image>::Fail(e);
   }
   cv::Mat m;
   try {
@@ -241,11 +262,17 @@ Result<Image> ReadExr(const std::string& path) {
       return Result<Image>::Fail(path + ": EXR channels {" + list +
                                  "} are none of R,G,B[,A], Y[,A] or a single channel");
     }
-    const int W = disp.max.x - disp.min.x + 1, H = disp.max.y - disp.min.y + 1;
-    const int dW = dw.max.x - dw.min.x + 1, dH = dw.max.y - dw.min.y + 1;
-    if (W <= 0 || H <= 0 || dW <= 0 || dH <= 0) {
+    // Sizes in 64 bits: a damaged header's corners must not overflow int.
+    const int64_t W64 = int64_t(disp.max.x) - disp.min.x + 1, H64 = int64_t(disp.max.y) - disp.min.y + 1;
+    const int64_t dW64 = int64_t(dw.max.x) - dw.min.x + 1, dH64 = int64_t(dw.max.y) - dw.min.y + 1;
+    if (W64 <= 0 || H64 <= 0 || dW64 <= 0 || dH64 <= 0) {
       return Result<Image>::Fail(path + ": EXR has an empty display or data window");
     }
+    for (const std::string& e : {SizeError(path, W64, H64, "EXR display window"),
+                                 SizeError(path, dW64, dH64, "EXR data window")}) {
+      if (!e.empty()) return Result<Image>::Fail(e);
+    }
+    const int W = int(W64), H = int(H64), dW = int(dW64), dH = int(dH64);
     const int ch = int(use.size());
     std::vector<float> buf(size_t(dW) * size_t(dH) * size_t(ch), 0.0f);
     Imf::FrameBuffer fb;

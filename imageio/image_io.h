@@ -61,6 +61,11 @@ struct Image {
 
 enum class ImageFormat { kPng, kExr };
 
+// The largest width or height read (the same bound as shot.json's image size,
+// core/shot.h): a larger PNG header or EXR window is an error naming the file
+// before any pixel buffer is allocated.
+constexpr int64_t kImageSideMax = 32768;
+
 // Format from the file name's extension (.png, .exr; case-insensitive).
 Result<ImageFormat> FormatFromExtension(const std::string& path);
 

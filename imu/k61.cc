@@ -1,6 +1,8 @@
 #include "imu/k61.h"
 
+#include <Eigen/SVD>
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 
 #include "core/binary_io.h"
@@ -61,12 +63,104 @@ Eigen::Vector3d K61Calibration::Mag(const std::array<int16_t, 3>& raw) const {
   return MagFromRaw<double>(mag, ToVec(raw));
 }
 
+namespace {
+
+struct SensorLimits {
+  const char* name;   // "accelerometer"
+  const char* unit;   // "m/s^2"
+  int first_value;    // 1-based index of the block's first value in the file
+  double min_full_scale, max_full_scale, max_offset;
+};
+
+std::string Num(double v) {
+  std::ostringstream s;
+  s << std::setprecision(6) << v;
+  return s.str();
+}
+
+// The linear 3x3 block `L` (values first_value .. first_value + 8) and the
+// offset column (values `offset_value` .. + 2) of one sensor.
+Status CheckLinearBlock(const Eigen::Matrix3d& L, const Eigen::Vector3d& offset, int offset_value,
+                        const SensorLimits& lim, const std::string& path, double* s_min_out) {
+  constexpr double kFullScale = 32767.0;
+  const std::string block = std::string(lim.name) + " matrix (values " +
+                            std::to_string(lim.first_value) + "-" +
+                            std::to_string(lim.first_value + 8) + ")";
+  if (L.isZero(0.0)) {
+    return Status::Fail(path + ": " + block +
+                        " is all zeros: every raw reading would convert to 0 " + lim.unit +
+                        " (not a K61 calibration)");
+  }
+  const Eigen::Vector3d s = Eigen::JacobiSVD<Eigen::Matrix3d>(L).singularValues();
+  const std::string sv = "singular values " + Num(s[0]) + ", " + Num(s[1]) + ", " + Num(s[2]);
+  if (!(s[2] >= 1e-6 * s[0])) {
+    return Status::Fail(path + ": " + block + " is singular (" + sv +
+                        "): raw readings cannot be told apart along some axis");
+  }
+  const double lo = s[2] * kFullScale, hi = s[0] * kFullScale;
+  if (lo < lim.min_full_scale || hi > lim.max_full_scale) {
+    return Status::Fail(path + ": " + block + ": full scale " + Num(lo) + " to " + Num(hi) + " " +
+                        lim.unit + " (" + sv + " x 32767), outside the plausible [" +
+                        Num(lim.min_full_scale) + ", " + Num(lim.max_full_scale) + "] " +
+                        lim.unit + " (docs/imu_decoding.md)");
+  }
+  const double off = offset.cwiseAbs().maxCoeff();
+  if (!(off <= lim.max_offset)) {
+    return Status::Fail(path + ": " + lim.name + " offset (values " +
+                        std::to_string(offset_value) + "-" + std::to_string(offset_value + 2) +
+                        ") reaches " + Num(off) + " " + lim.unit + ", beyond the plausible " +
+                        Num(lim.max_offset) + " " + lim.unit + " (docs/imu_decoding.md)");
+  }
+  *s_min_out = s[2];
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status CheckK61Plausible(const K61Calibration& k, const std::string& path) {
+  double s_acc = 0, s_gyro = 0, s_mag = 0;
+  if (Status st = CheckLinearBlock(k.acc.leftCols<3>(), k.acc.col(3), kK61AccOffset + 10,
+                                   {"accelerometer", "m/s^2", kK61AccOffset + 1, 9.80665, 2000.0,
+                                    100.0},
+                                   path, &s_acc);
+      !st) {
+    return st;
+  }
+  if (Status st = CheckLinearBlock(k.gyro.leftCols<3>(), k.gyro.col(6), kK61GyroOffset + 19,
+                                   {"gyro", "rad/s", kK61GyroOffset + 1, 0.1, 200.0, 10.0}, path,
+                                   &s_gyro);
+      !st) {
+    return st;
+  }
+  // Quadratic gyro terms: at full scale each adds at most half the smallest
+  // linear full scale.
+  constexpr double kFullScale = 32767.0;
+  const double quad = k.gyro.middleCols<3>(3).cwiseAbs().maxCoeff() * kFullScale * kFullScale;
+  if (!(quad <= 0.5 * s_gyro * kFullScale)) {
+    return Status::Fail(path + ": gyro quadratic terms (values " +
+                        std::to_string(kK61GyroOffset + 10) + "-" +
+                        std::to_string(kK61GyroOffset + 18) + ") add up to " + Num(quad) +
+                        " rad/s at full scale, more than half the linear full scale " +
+                        Num(s_gyro * kFullScale) + " rad/s (docs/imu_decoding.md)");
+  }
+  if (Status st = CheckLinearBlock(k.mag.leftCols<3>(), k.mag.col(3), kK61MagOffset + 10,
+                                   {"magnetometer", "T", kK61MagOffset + 1, 1e-5, 1.0, 0.01}, path,
+                                   &s_mag);
+      !st) {
+    return st;
+  }
+  return Status::Ok();
+}
+
 Result<K61Calibration> ReadK61(const std::string& path) {
   // ReadFloat32File names the file, the byte count, and a non-finite value's
   // index and byte offset.
   auto values = ReadFloat32File(path, {kK61FloatCount});
   if (!values.ok()) return Result<K61Calibration>::Fail(values.error());
-  return K61Calibration::FromFloats(values.value(), path);
+  auto k = K61Calibration::FromFloats(values.value(), path);
+  if (!k.ok()) return k;
+  if (Status st = CheckK61Plausible(*k, path); !st) return Result<K61Calibration>::Fail(st.error());
+  return k;
 }
 
 Status WriteK61(const std::string& path, const K61Calibration& k61) {

@@ -73,8 +73,24 @@ struct K61Calibration {
   Eigen::Vector3d Mag(const std::array<int16_t, 3>& raw) const;
 };
 
-// Reads lens_k61.bin (exactly 180 bytes, 45 finite float32). Errors name the
-// file and the byte count or the offending value and its byte offset.
+// Plausibility of a K61 calibration (docs/imu_decoding.md "Screening
+// lens_k61.bin"; FORMATS.md gives no range). With the singular values s of a
+// sensor's linear 3x3 block and the int16 full scale F = 32767 (raw units):
+//   accelerometer: s_min F >= 9.80665 m/s^2 (every axis can read 1 g),
+//                  s_max F <= 2000 m/s^2 (~200 g), |offset| <= 100 m/s^2;
+//   gyro:          s_min F >= 0.1 rad/s, s_max F <= 200 rad/s,
+//                  |offset| <= 10 rad/s, each quadratic term at full scale
+//                  (|M_gyro(r, 3 + c)| F^2) <= 0.5 s_min F;
+//   magnetometer:  s_min F >= 1e-5 T, s_max F <= 1 T, |offset| <= 0.01 T.
+// An all-zero block or s_min < 1e-6 s_max (singular) is named as such.
+// Errors name `path` and the block's values:
+//   "lens_k61.bin: accelerometer matrix (values 1-9) is all zeros ..."
+//   "lens_k61.bin: gyro matrix (values 13-21) is singular (singular values ...)"
+Status CheckK61Plausible(const K61Calibration& k61, const std::string& path);
+
+// Reads lens_k61.bin (exactly 180 bytes, 45 finite float32) and checks it
+// with CheckK61Plausible. Errors name the file and the byte count, the
+// offending value and its byte offset, or the implausible block.
 Result<K61Calibration> ReadK61(const std::string& path);
 Status WriteK61(const std::string& path, const K61Calibration& k61);
 

@@ -76,11 +76,31 @@ double NormalizedFocus(const LensData& lens, double focus_mm);
 LensParams EvaluateLensParamsAtDn(const LensData& lens, double d_n);
 LensParams EvaluateLensParams(const LensData& lens, double focus_mm);
 
+// Plausible ranges (FORMATS.md and the seed give none; docs/lensmodel.md
+// "Screening" gives the reasons): S_min in (0, 1e5] mm, a_nom in (0, 200] mm,
+// and over every focus from S_min to infinity (d_n in [0, 1]):
+// 0 < f <= 2000 mm, |cx|, |cy| <= a_nom / 2, |K1|, |K2|, |K3| <= 10,
+// |P1|, |P2| <= 1, |S1|, |S2| <= 1000 mm.
+constexpr double kLensSMinMaxMm = 1e5;
+constexpr double kLensImageCircleMaxMm = 200.0;
+constexpr double kLensFocalLengthMaxMm = 2000.0;
+constexpr double kLensRadialMax = 10.0;
+constexpr double kLensDecenteringMax = 1.0;
+constexpr double kLensPupilShiftMaxMm = 1000.0;
+// The bound on |parameter `index`| (LensParamIndex) for a lens of a_nom.
+double LensParamPlausibleMax(int index, double a_nom_mm);
+// The parameters at one focus against the same bounds (for focus closer than
+// S_min, where the cubics are extrapolated). `where` starts the message.
+Status CheckLensParamsPlausible(const LensData& lens, const LensParams& params,
+                                const std::string& where);
+
 // Validates 42 values (as read from `name`): finite, S_min > 0, a_nom > 0,
 // f(d_n) > 0 for every d_n in [0, 1] (checked exactly: end points and the
-// stationary points of the cubic). Errors name `name` and the value index:
+// stationary points of the cubic), and every parameter in its plausible
+// range above. Errors name `name` and the value index:
 //   "lens_distortion.bin: value 2 (a_nom) is -45.4, must be > 0 mm"
 //   "lens_distortion.bin: f (values 3-6) is -1.2 mm at d_n = 0.73, must be > 0"
+//   "lens_distortion.bin: K1 (values 15-18) reaches 1e+30 at d_n = 0, outside the plausible [-10, 10]"
 Result<LensData> LensDataFromValues(const std::vector<float>& values, const std::string& name);
 // Reads and validates a lens_distortion.bin file (42 float32 = 168 bytes).
 Result<LensData> ReadLensData(const std::string& path);
@@ -96,11 +116,21 @@ struct FrameLensRow {
   int line = 0;                  // 1-based line in the file
 };
 
+// Plausible ranges of frames.csv's values (FORMATS.md gives only focus > 0
+// or inf; docs/lensmodel.md "Screening"): focus_mm >= 10 mm (or inf), tstop
+// in [0.5, 128], |entrance_pupil_mm| <= 2000 mm, frame in [0, 2^32 - 1] (the
+// u32 frame numbers of kdi.bin).
+constexpr double kFramesFocusMinMm = 10.0;
+constexpr double kFramesTstopMin = 0.5, kFramesTstopMax = 128.0;
+constexpr double kFramesEntrancePupilMaxMm = 2000.0;
+constexpr long long kFramesFrameMax = 4294967295LL;
+
 // Reads frames.csv: columns frame,focus_mm,tstop,entrance_pupil_mm (any
 // order; further columns ignored). focus_mm > 0 or "inf"; tstop > 0;
-// entrance_pupil_mm finite; frame numbers strictly increasing; at least one
-// row. Errors name the file, line and column:
+// entrance_pupil_mm finite; all within the ranges above; frame numbers
+// strictly increasing; at least one row. Errors name the file, line and column:
 //   "frames.csv: line 7, column focus_mm: -3 must be > 0 (or inf)"
+//   "frames.csv: line 7, column tstop: 1e300 is outside the plausible [0.5, 128] ..."
 Result<std::vector<FrameLensRow>> ReadFramesCsv(const std::string& path);
 
 }  // namespace pt

@@ -90,6 +90,30 @@ Result<ShadingModel> ShadingModelFromValues(const std::vector<float>& values, Le
     checks.push_back(check_positive(18, "w0, nominal image width", " mm"));
     checks.push_back(check_positive(19, "h0, nominal image height", " mm"));
   }
+  // Plausible ranges (docs/shading.md "Screening"; FORMATS.md gives none).
+  auto check_range = [&](int index, const char* what, double lo, double hi) -> Status {
+    const double v = values[size_t(index - 1)];
+    if (v >= lo && v <= hi) return Status::Ok();
+    return Status::Fail(name + ": value " + std::to_string(index) + " (" + what + ") is " +
+                        Num(v) + ", outside the plausible [" + Num(lo) + ", " + Num(hi) +
+                        "] (docs/shading.md)");
+  };
+  const char* kAlpha[3] = {"alpha1", "alpha2", "alpha3"};
+  for (int i = 0; i < 3; ++i) {
+    checks.push_back(check_range(1 + i, kAlpha[i], -kShadingCoeffMax, kShadingCoeffMax));
+  }
+  checks.push_back(check_range(4, "beta1", -kShadingCoeffMax, kShadingCoeffMax));
+  checks.push_back(check_range(5, "beta2", -kShadingCoeffMax, kShadingCoeffMax));
+  for (int i = 0; i < 2 * nc; ++i) {
+    checks.push_back(check_range(6 + i, i < nc ? "mu" : "nu", -kShadingElementMax,
+                                 kShadingElementMax));
+  }
+  if (type == LensType::kSpherical) {
+    checks.push_back(check_range(12, "r0, nominal image circle radius", 0, kShadingSizeMaxMm));
+  } else {
+    checks.push_back(check_range(18, "w0, nominal image width", 0, kShadingSizeMaxMm));
+    checks.push_back(check_range(19, "h0, nominal image height", 0, kShadingSizeMaxMm));
+  }
   for (const Status& st : checks) {
     if (!st) return R::Fail(st.error());
   }

@@ -187,9 +187,16 @@ class ShadingModel {
 // (spherical) or 19 (anamorphic) matching the type, all finite, r0 > 0
 // (value 12) or w0 > 0, h0 > 0 (values 18, 19), and mu1 > 0, nu1 > 0 (values
 // 6 and 9, or 6 and 12: element radii on axis; otherwise no light passes).
+// Plausible ranges (docs/shading.md "Screening"; FORMATS.md gives none):
+// |alpha_i|, |beta_i| <= 10, |mu_i|, |nu_i| <= 100 (iris units; a = 1 / T-stop
+// is at most 2), r0, w0, h0 <= 200 mm.
 // Errors name the file and value index:
 //   "lens_shading.bin: value 12 (r0) is -3, must be > 0 mm"
+//   "lens_shading.bin: value 1 (alpha1) is 1e+30, outside the plausible [-10, 10]"
 //   "lens_shading.bin: 19 values (anamorphic layout) but the lens type is spherical"
+constexpr double kShadingCoeffMax = 10.0;     // |alpha_i|, |beta_i|
+constexpr double kShadingElementMax = 100.0;  // |mu_i|, |nu_i|
+constexpr double kShadingSizeMaxMm = 200.0;   // r0, w0, h0
 Result<ShadingModel> ShadingModelFromValues(const std::vector<float>& values, LensType type,
                                             const std::string& name);
 // Reads and validates lens_shading.bin (12 or 19 little-endian float32).

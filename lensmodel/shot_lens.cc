@@ -4,6 +4,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/csv.h"
+
 namespace pt {
 
 Result<ShotLens> ShotLens::Load(const std::string& shot_dir, const ShotLensOptions& options) {
@@ -26,6 +28,14 @@ Result<ShotLens> ShotLens::FromParts(const ShotManifest& manifest, const LensDat
   if (manifest.width <= 0 || manifest.height <= 0 || !(manifest.pixel_pitch_mm > 0.0)) {
     return R::Fail("shot.json: image width, height and pixel_pitch_mm must be > 0");
   }
+  if (manifest.width > kShotImageSideMax || manifest.height > kShotImageSideMax ||
+      !(manifest.pixel_pitch_mm >= kShotPixelPitchMinMm &&
+        manifest.pixel_pitch_mm <= kShotPixelPitchMaxMm)) {
+    return R::Fail("shot.json: image " + std::to_string(manifest.width) + " x " +
+                   std::to_string(manifest.height) + ", pixel pitch " +
+                   FormatDouble(manifest.pixel_pitch_mm) +
+                   " mm: outside the plausible ranges (docs/shot_screening.md)");
+  }
   if (frames.empty()) return R::Fail(frames_name + ": no frame rows");
   ShotLens s;
   s.manifest_ = manifest;
@@ -46,7 +56,16 @@ Result<ShotLens> ShotLens::FromParts(const ShotManifest& manifest, const LensDat
         << " mm (d_n = " << p.d_n << ") the lens data give f = " << p.f_mm << " mm, must be > 0";
       return R::Fail(m.str());
     }
-    if (p.d_n > 1.0) ++n_close;
+    if (p.d_n > 1.0) {
+      ++n_close;
+      // Extrapolated cubics: the same plausible ranges as within [0, 1].
+      std::ostringstream where;
+      where << frames_name << ": line " << row.line << ", column focus_mm: at focus "
+            << row.focus_mm << " mm";
+      if (Status st = CheckLensParamsPlausible(lens, p, where.str()); !st) {
+        return R::Fail(st.error());
+      }
+    }
   }
   if (n_close > 0) {
     std::ostringstream m;

@@ -125,6 +125,50 @@ TEST(Shot, ManifestRoundTripAndErrors) {
   EXPECT_FALSE(pt::ReadShotManifest(dir).ok());
 }
 
+// Issue 15: numbers outside the physical ranges are refused at the reader with
+// the file, the key and the range (before: a width of 3e9 overflowed into
+// "must be > 0" later, a pitch of 1e300 was accepted and a 2e9 x 2e9 image
+// surfaced as std::bad_alloc in the solve).
+TEST(Shot, ImplausibleNumbersNameTheFileKeyAndRange) {
+  const std::string dir = TempDir("shot_ranges");
+  const std::string path = dir + "/shot.json";
+  auto manifest = [](const std::string& fps, const std::string& w, const std::string& h,
+                     const std::string& pitch) {
+    return R"({"format": "pupiltrack-shot/1", "fps": )" + fps + R"(, "image": {"width": )" + w +
+           R"(, "height": )" + h + R"(, "pixel_pitch_mm": )" + pitch +
+           R"(}, "lens": {"type": "spherical"}})";
+  };
+  WriteText(path, manifest("24", "1920", "1080", "0.0165"));
+  ASSERT_TRUE(pt::ReadShotManifest(dir).ok());
+  struct Case {
+    std::string fps, w, h, pitch, key, range;
+  };
+  const Case cases[] = {
+      {"24", "3000000000", "1080", "0.0165", "'image.width' is 3000000000", "[1, 32768]"},
+      {"24", "2000000000", "2000000000", "0.0165", "'image.width' is 2000000000", "[1, 32768]"},
+      {"24", "1920", "32769", "0.0165", "'image.height' is 32769", "[1, 32768]"},
+      {"24", "1920", "18446744073709551615", "0.0165", "'image.height' is 18446744073709551615",
+       "[1, 32768]"},
+      {"24", "1920", "-5", "0.0165", "'image.height' is -5", "[1, 32768]"},
+      {"24", "1920", "1080", "1e300", "'image.pixel_pitch_mm' is 1e+300", "[0.0001, 1]"},
+      {"24", "1920", "1080", "1e-9", "'image.pixel_pitch_mm' is 1e-09", "[0.0001, 1]"},
+      {"1e6", "1920", "1080", "0.0165", "'fps' is 1000000", "[1, 1000]"},
+      {"0.001", "1920", "1080", "0.0165", "'fps' is 0.001", "[1, 1000]"},
+  };
+  for (const Case& c : cases) {
+    WriteText(path, manifest(c.fps, c.w, c.h, c.pitch));
+    auto r = pt::ReadShotManifest(dir);
+    ASSERT_FALSE(r.ok()) << c.key;
+    EXPECT_EQ(r.error().rfind(path + ": key " + c.key, 0), 0u) << r.error();
+    EXPECT_NE(r.error().find(c.range), std::string::npos) << r.error();
+  }
+  // The limits themselves are accepted.
+  WriteText(path, manifest("1000", "32768", "1", "1"));
+  auto edge = pt::ReadShotManifest(dir);
+  ASSERT_TRUE(edge.ok()) << edge.error();
+  EXPECT_EQ(edge->width, 32768);
+}
+
 TEST(Shot, ReadsTheIndependentSampleShots) {
   for (const char* name : {"cooke_example", "handheld_48"}) {
     auto r = pt::ReadShotManifest(std::string(PT_SHARED_DIR) + "/reference/sample_shots/" + name);

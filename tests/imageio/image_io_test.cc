@@ -295,3 +295,52 @@ TEST(FlatField, DividesRoundsClipsAndGuards) {
 
 }  // namespace
 }  // namespace pt
+
+namespace pt {
+namespace {
+
+// Issue 15: a header asking for a huge image is refused, naming the file and
+// the size, before any pixel buffer is allocated (before: OpenCV or our
+// Image::Make tried gigabytes; std::bad_alloc or worse).
+TEST(ImageIo, HugeHeadersAreRefusedBeforeDecoding) {
+  // PNG: a valid signature and IHDR of 40000 x 40000 (8-bit grey), no pixels.
+  const std::string png = Tmp("huge.png");
+  {
+    const unsigned char bytes[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n',  // signature
+                                   0, 0, 0, 13, 'I', 'H', 'D', 'R',             // IHDR, 13 bytes
+                                   0, 0, 0x9c, 0x40, 0, 0, 0x9c, 0x40,           // 40000 x 40000
+                                   8, 0, 0, 0, 0, 0, 0, 0, 0};                   // depth.., CRC
+    std::FILE* f = std::fopen(png.c_str(), "wb");
+    ASSERT_NE(f, nullptr);
+    std::fwrite(bytes, 1, sizeof bytes, f);
+    std::fclose(f);
+  }
+  auto p = ReadImage(png);
+  ASSERT_FALSE(p.ok());
+  EXPECT_EQ(p.error(), png + ": PNG header (IHDR) gives 40000 x 40000 is larger than the supported "
+                             "32768 x 32768 pixels (docs/imageio.md)");
+  std::remove(png.c_str());
+
+  // EXR: a 100000 x 100000 display window around a 1 x 1 data window.
+  const std::string exr = Tmp("huge.exr");
+  {
+    Imath::Box2i display(Imath::V2i(0, 0), Imath::V2i(99999, 99999));
+    Imath::Box2i data(Imath::V2i(0, 0), Imath::V2i(0, 0));
+    Imf::Header h(display, data);
+    h.channels().insert("Y", Imf::Channel(Imf::FLOAT));
+    float y = 1.0f;
+    Imf::FrameBuffer fb;
+    fb.insert("Y", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(&y), 4, 4));
+    Imf::OutputFile out(exr.c_str(), h);
+    out.setFrameBuffer(fb);
+    out.writePixels(1);
+  }
+  auto e = ReadImage(exr);
+  ASSERT_FALSE(e.ok());
+  EXPECT_EQ(e.error(), exr + ": EXR display window 100000 x 100000 is larger than the supported "
+                             "32768 x 32768 pixels (docs/imageio.md)");
+  std::remove(exr.c_str());
+}
+
+}  // namespace
+}  // namespace pt

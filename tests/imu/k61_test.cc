@@ -32,18 +32,86 @@ TEST(K61, ColumnMajorLayout) {
   EXPECT_EQ(k->ToFloats(), Counting());
 }
 
+// The 45 values of the independent sample shot's calibration (plausible).
+std::vector<float> SampleValues() {
+  auto v = ReadFloat32File(testing::SampleShot("handheld_48") + "/lens_k61.bin", {45});
+  EXPECT_TRUE(v.ok()) << v.error();
+  return v.ok() ? *v : std::vector<float>(45, 0.0f);
+}
+
 TEST(K61, FileRoundTrip) {
   const std::string dir = testing::ScratchDir("imudec_k61");
-  auto k = K61Calibration::FromFloats(Counting(), "k.bin");
+  auto k = K61Calibration::FromFloats(SampleValues(), "k.bin");
   ASSERT_TRUE(k.ok());
   ASSERT_TRUE(WriteK61(dir + "/lens_k61.bin", k.value()).ok());
   auto bytes = ReadFileBytes(dir + "/lens_k61.bin");
   ASSERT_TRUE(bytes.ok());
   ASSERT_EQ(bytes->size(), 180u);
-  EXPECT_EQ(LoadF32(bytes->data() + 4 * 13), 13.0f);  // little-endian float32 in file order
+  // Little-endian float32 in file order.
+  EXPECT_EQ(LoadF32(bytes->data() + 4 * 13), SampleValues()[13]);
   auto back = ReadK61(dir + "/lens_k61.bin");
   ASSERT_TRUE(back.ok()) << back.error();
   EXPECT_EQ(back->gyro, k->gyro);
+}
+
+// Issue 15: an implausible calibration is refused at load with the file and
+// the block (before: an all-zero lens_k61.bin decoded to accelerations of
+// 0 m/s^2 without a word, a singular one was accepted).
+TEST(K61, ImplausibleCalibrationNamesFileAndBlock) {
+  const std::string dir = testing::ScratchDir("imudec_k61_implausible");
+  const std::string path = dir + "/lens_k61.bin";
+  const std::vector<float> good = SampleValues();
+  ASSERT_TRUE(WriteFloat32File(path, good).ok());
+  ASSERT_TRUE(ReadK61(path).ok());
+  struct Case {
+    std::string what;
+    std::vector<float> values;
+    std::string needle;
+  };
+  std::vector<Case> cases;
+  cases.push_back({"all zeros", std::vector<float>(45, 0.0f),
+                   "accelerometer matrix (values 1-9) is all zeros"});
+  {
+    auto v = good;  // accelerometer column 2 = column 1: singular
+    for (int r = 0; r < 3; ++r) v[size_t(3 + r)] = v[size_t(r)];
+    cases.push_back({"singular accel", v, "accelerometer matrix (values 1-9) is singular"});
+  }
+  {
+    auto v = good;  // gyro x axis dead
+    for (int r = 0; r < 3; ++r) v[size_t(12 + r)] = 0.0f;
+    cases.push_back({"singular gyro", v, "gyro matrix (values 13-21) is singular"});
+  }
+  {
+    auto v = good;  // gyro scale x 1e6: full scale 1e7 rad/s
+    for (int i = 12; i < 21; ++i) v[size_t(i)] *= 1e6f;
+    cases.push_back({"gyro scale", v, "gyro matrix (values 13-21): full scale"});
+  }
+  {
+    auto v = good;  // accelerometer 1000x too fine: 0.04 m/s^2 full scale
+    for (int i = 0; i < 9; ++i) v[size_t(i)] *= 1e-3f;
+    cases.push_back({"accel scale", v, "accelerometer matrix (values 1-9): full scale"});
+  }
+  {
+    auto v = good;
+    v[10] = 1e4f;  // accelerometer offset y
+    cases.push_back({"accel offset", v, "accelerometer offset (values 10-12) reaches 10000"});
+  }
+  {
+    auto v = good;
+    v[21] = 1e-3f;  // gyro x^2 term: 1e6 rad/s at full scale
+    cases.push_back({"gyro quadratic", v, "gyro quadratic terms (values 22-30)"});
+  }
+  {
+    auto v = good;
+    for (int i = 33; i < 45; ++i) v[size_t(i)] = 0.0f;
+    cases.push_back({"no magnetometer", v, "magnetometer matrix (values 34-42) is all zeros"});
+  }
+  for (const Case& c : cases) {
+    ASSERT_TRUE(WriteFloat32File(path, c.values).ok());
+    auto k = ReadK61(path);
+    ASSERT_FALSE(k.ok()) << c.what;
+    EXPECT_EQ(k.error().rfind(path + ": " + c.needle, 0), 0u) << c.what << ": " << k.error();
+  }
 }
 
 TEST(K61, ShortOrLongFileNamesFileAndSize) {

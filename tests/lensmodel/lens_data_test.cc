@@ -292,5 +292,84 @@ TEST_F(ShotLensTest, CloseFocusWarnsAndBadPartsFail) {
   EXPECT_FALSE(ShotLens::Load(dir_.string()).ok());
 }
 
+// Issue 15: lens data outside the physical ranges is refused at load with the
+// file and the value range (before: K1 = 1e30 loaded, and the solve exited 0
+// with 0 of 24 frames solved).
+TEST(LensData, RejectsImplausibleValues) {
+  struct Case {
+    int value;  // 0-based index into the 42 values
+    float v;
+    std::string needle;
+  };
+  const Case cases[] = {
+      {14, 1e30f, "lens_distortion.bin: K1 (values 15-18) reaches 1e+30 at d_n = 0, outside the "
+                  "plausible [-10, 10]"},
+      {15, -50.0f, "K1 (values 15-18) reaches -49.9"},  // at d_n = 1: 0.0187 - 50 + 8.6e-4
+      {18, 11.0f, "K2 (values 19-22) reaches 11.0005 at d_n = 1"},
+      {26, 2.0f, "P1 (values 27-30) reaches 2.00001 at d_n = 1"},
+      {34, -1e4f, "S1 (values 35-38) reaches -10000 at d_n = 0"},
+      {6, 30.0f, "cx (values 7-10) reaches 30 at d_n = 0, outside the plausible [-22.7275, 22.7275]"},
+      {2, 5000.0f, "f (values 3-6) reaches 5001.5 at d_n = 1"},
+      {0, 1e7f, "value 1 (S_min) is 1e+07 mm, outside the plausible (0, 100000] mm"},
+      {1, 1e4f, "value 2 (a_nom) is 10000 mm, outside the plausible (0, 200] mm"},
+  };
+  for (const Case& c : cases) {
+    auto v = GoodValues();
+    v[size_t(c.value)] = c.v;
+    auto r = LensDataFromValues(v, "lens_distortion.bin");
+    ASSERT_FALSE(r.ok()) << c.needle;
+    EXPECT_NE(r.error().find(c.needle), std::string::npos) << r.error() << "\nexpected: " << c.needle;
+  }
+  // At the bounds: accepted.
+  auto v = GoodValues();
+  v[14] = 10.0f;
+  v[15] = v[16] = v[17] = 0.0f;
+  EXPECT_TRUE(LensDataFromValues(v, "lens_distortion.bin").ok());
+}
+
+// Issue 15: frames.csv values outside the physical ranges, with file, line and column.
+TEST_F(TempDir, FramesCsvImplausibleValues) {
+  const std::string h = "frame,focus_mm,tstop,entrance_pupil_mm\n";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {h + "1,1e-300,2.8,100\n", "line 2, column focus_mm: 1e-300 mm is closer than the plausible 10 mm"},
+      {h + "1,3000,1e300,100\n", "line 2, column tstop: 1e300 is outside the plausible [0.5, 128]"},
+      {h + "1,3000,0.1,100\n", "line 2, column tstop: 0.1 is outside the plausible [0.5, 128]"},
+      {h + "1,3000,2.8,1e300\n",
+       "line 2, column entrance_pupil_mm: 1e300 mm is outside the plausible [-2000, 2000] mm"},
+      {h + "-1,3000,2.8,100\n", "line 2, column frame: -1 is outside [0, 4294967295]"},
+      {h + "4294967296,3000,2.8,100\n", "line 2, column frame: 4294967296 is outside [0, 4294967295]"},
+  };
+  for (const auto& c : cases) {
+    WriteText("bad.csv", c.first);
+    auto r = ReadFramesCsv(Path("bad.csv"));
+    ASSERT_FALSE(r.ok()) << c.first;
+    EXPECT_NE(r.error().find(Path("bad.csv") + ": " + c.second), std::string::npos)
+        << r.error() << "\nexpected: " << c.second;
+  }
+  WriteText("ok.csv", h + "0,10,0.5,-2000\n4294967295,inf,128,2000\n");
+  auto ok = ReadFramesCsv(Path("ok.csv"));
+  ASSERT_TRUE(ok.ok()) << ok.error();
+}
+
+// Issue 15: focus closer than S_min extrapolates the cubics; where that leaves
+// the plausible ranges the frame is refused, naming its line.
+TEST_F(ShotLensTest, ExtrapolatedCloseFocusOutsideTheRangesFails) {
+  // K1 = 0.0187 - 1.6e-4 d_n + 8.6e-4 d_n^2 + 0.1 d_n^3: 0.12 at S_min, 12.5 at
+  // focus 70 mm (d_n 5, where f = 31.5 mm is still fine).
+  auto v = GoodValues();
+  v[17] = 0.1f;
+  ASSERT_TRUE(WriteFloat32File(Path("lens_distortion.bin"), v).ok());
+  WriteText("frames.csv", "frame,focus_mm,tstop,entrance_pupil_mm\n1,3000,2.8,120\n2,70,2.8,120\n");
+  auto shot = ShotLens::Load(dir_.string());
+  ASSERT_FALSE(shot.ok());
+  EXPECT_NE(shot.error().find("frames.csv: line 3, column focus_mm: at focus 70 mm: the lens data "
+                              "give K1 = 12.5"),
+            std::string::npos)
+      << shot.error();
+  WriteText("frames.csv", "frame,focus_mm,tstop,entrance_pupil_mm\n1,3000,2.8,120\n2,300,2.8,120\n");
+  shot = ShotLens::Load(dir_.string());
+  ASSERT_TRUE(shot.ok()) << shot.error();
+}
+
 }  // namespace
 }  // namespace pt

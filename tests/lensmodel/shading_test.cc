@@ -147,6 +147,26 @@ TEST(ShadingFile, ErrorsNameTheFileAndTheValue) {
   an = ShadingModelToValues(ShadingModel(SyntheticAnamorphic()));
   an[18] = -1.0f;
   expect_error(an, LensType::kAnamorphic, "value 19 (h0");
+  // Issue 15: values outside the plausible ranges (docs/shading.md "Screening").
+  v = good;
+  v[0] = 1e30f;
+  expect_error(v, LensType::kSpherical, "value 1 (alpha1) is 1e+30, outside the plausible [-10, 10]");
+  v = good;
+  v[4] = -20.0f;
+  expect_error(v, LensType::kSpherical, "value 5 (beta2) is -20, outside the plausible [-10, 10]");
+  v = good;
+  v[7] = 1e6f;
+  expect_error(v, LensType::kSpherical, "value 8 (mu) is 1e+06, outside the plausible [-100, 100]");
+  v = good;
+  v[11] = 1e4f;
+  expect_error(v, LensType::kSpherical, "value 12 (r0, nominal image circle radius) is 10000, "
+                                        "outside the plausible [0, 200]");
+  an = ShadingModelToValues(ShadingModel(SyntheticAnamorphic()));
+  an[16] = -1e3f;
+  expect_error(an, LensType::kAnamorphic, "value 17 (nu) is -1000, outside the plausible [-100, 100]");
+  an = ShadingModelToValues(ShadingModel(SyntheticAnamorphic()));
+  an[18] = 500.0f;
+  expect_error(an, LensType::kAnamorphic, "value 19 (h0, nominal image height) is 500");
   std::remove(path.c_str());
 
   auto missing = ReadShadingModel(TempPath("does_not_exist.bin"), LensType::kSpherical);
