@@ -12,6 +12,23 @@ endif()
 # Warnings on for our code; third-party headers come in as SYSTEM includes.
 add_compile_options(-Wall -Wextra)
 
+# libFuzzer harnesses of the shot readers (fuzz/, scripts/fuzz.sh). Off by
+# default; clang only. ON instruments every library of this build for
+# coverage and with AddressSanitizer + UndefinedBehaviorSanitizer, so use a
+# separate build folder (scripts/fuzz.sh uses build-fuzz/).
+option(PUPILTRACK_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang only)" OFF)
+# The same harnesses without libFuzzer, replaying fuzz/corpus/ once as ctest
+# tests "fuzz/<reader>_replay" (any compiler; scripts/sanitize.sh sets it).
+option(PUPILTRACK_FUZZ_REPLAY "Build the fuzz harnesses as corpus replay tests" OFF)
+if(PUPILTRACK_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "PUPILTRACK_FUZZ needs clang (e.g. -DCMAKE_CXX_COMPILER=clang++), "
+                        "this is ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
 # OpenCV: Debian's per-module -dev packages ship no CMake config (only the
@@ -45,6 +62,10 @@ foreach(module core lie imu lensmodel imageio datasets_synth tracker solver eval
     add_subdirectory(tests/${module})
   endif()
 endforeach()
+
+if(PUPILTRACK_FUZZ OR PUPILTRACK_FUZZ_REPLAY)
+  add_subdirectory(fuzz)
+endif()
 
 if(EXISTS "${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt")
   add_subdirectory(bench)
