@@ -12,7 +12,8 @@
 //   AlignMode::kRigidFromRotations, the init's |g| within 0.5 m/s^2 of 9.81,
 //   the gravity within 3 reported tilt sigmas, the positions within 2 mm
 //   after a similarity (after yaw + translation printed: the metric scale
-//   is 0.95 % off the Vicon truth, see the test).
+//   is 0.95 % off the Vicon truth, see the test), and not worse than the
+//   vision-only solve's after a similarity.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -224,6 +225,23 @@ TEST(GyroBiasInit, EurocReplayMidFlightSolves) {
             << sim.scale << "\n";
   EXPECT_LE(sim.position_rmse_m, 0.002);
   EXPECT_LE(rig.rotation_rmse_deg, 0.05);
+  // The vision-only solve as a reference (issue 13): the IMU-aided one is
+  // not worse after a similarity (1.0 mm against 2.5 mm when written).
+  {
+    SolveOptions vo = opt;
+    vo.use_imu = false;
+    SolverInput vin;
+    auto vr = SolveShot(shot, vo, &vin);
+    ASSERT_TRUE(vr.ok()) << vr.error();
+    const std::string vout = ScratchDir("mid_flight") + "/out_no_imu";
+    ASSERT_TRUE(WriteSolveOutputs(vout, vin, vr.value(), vo).ok());
+    auto vest = ReadCameraCsv(vout + "/camera.csv");
+    ASSERT_TRUE(vest.ok());
+    const TrajectoryScore vsim = AlignAndScore(*vest, *truth, AlignMode::kSimilarity);
+    std::cerr << "mid_flight --no-imu: after a similarity " << vsim.position_rmse_m * 100
+              << " cm, rotations " << vsim.rotation_rmse_deg << " deg\n";
+    EXPECT_LE(sim.position_rmse_m, vsim.position_rmse_m);
+  }
   // Gravity within 3 reported tilt sigmas (0.205 deg against 0.078: 2.6;
   // 4.4 when the IMU noise factors were clamped at 30, the IMU overweighted).
   EXPECT_LE(ev.value().gravity_rmse_deg, 3.0 * r.value().tilt_sigma_rad * 180.0 / M_PI);
