@@ -3,6 +3,7 @@
 #include <Eigen/SVD>
 #include <cmath>
 #include <map>
+#include <sstream>
 #include <stdexcept>
 
 #include "core/csv.h"
@@ -24,16 +25,32 @@ Result<std::vector<CameraRow>> ReadCameraCsv(const std::string& path) {
       if (!x.ok()) return Result<std::vector<CameraRow>>::Fail(x.error());
       v[c] = *x;
     }
+    const std::string where = path + ": line " + std::to_string(table->line(r));
     CameraRow row;
     row.frame = *f;
     row.time_s = v[0];
     row.t = Eigen::Vector3d(v[1], v[2], v[3]);
     row.q = Eigen::Quaterniond(v[4], v[5], v[6], v[7]);
-    if (row.q.norm() < 1e-6) {
-      return Result<std::vector<CameraRow>>::Fail(
-          path + ": line " + std::to_string(table->line(r)) + ": zero quaternion");
+    // A rotation: unit within 1e-3 (a writer's rounding to 6 digits is
+    // 1e-6); anything further is not a rotation that was written, and
+    // normalising it would silently make one up (issue 15).
+    if (!(std::abs(row.q.norm() - 1.0) <= 1e-3)) {
+      std::ostringstream m;
+      m << where << ": quaternion (qw, qx, qy, qz) has norm " << row.q.norm()
+        << ", not 1 (within 1e-3)";
+      return Result<std::vector<CameraRow>>::Fail(m.str());
     }
     row.q.normalize();
+    // One row per frame, frames increasing (FORMATS.md: one row per solved
+    // frame, in frame order as every writer of it writes them).
+    if (!rows.empty() && row.frame <= rows.back().frame) {
+      return Result<std::vector<CameraRow>>::Fail(
+          where + ": frame " + std::to_string(row.frame) +
+          (row.frame == rows.back().frame ? " repeats the previous row's"
+                                          : " comes after frame " +
+                                                std::to_string(rows.back().frame)) +
+          " (one row per frame, in increasing frame order)");
+    }
     rows.push_back(row);
   }
   return rows;

@@ -8,7 +8,9 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
+#include "solver/align.h"
 #include "solver/shot_input.h"
 
 namespace pt {
@@ -127,6 +129,41 @@ TEST(ShotInput, DuplicateFrameTrackIsAnErrorNamingBothLines) {
   auto r = LoadSolverInput(kShot, opt);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().find("already given at line 4"), std::string::npos) << r.error();
+}
+
+
+// camera.csv screening (issue 15): a quaternion that is not a rotation
+// (was normalised silently), repeated or decreasing frames are errors naming
+// the line; a writer's 6-digit rounding is accepted; non-finite values were
+// already refused by the CSV layer (kept here as a case).
+TEST(CameraCsv, ImplausibleRowsNameTheLine) {
+  const std::string dir = std::string(PT_BINARY_DIR) + "/test_scratch/camera_csv_screening";
+  std::filesystem::create_directories(dir);
+  const std::string head = "frame,time_s,tx,ty,tz,qw,qx,qy,qz\n";
+  const std::string ok1 = "1001,0.0,0,0,0,1,0,0,0\n";
+  auto read = [&](const std::string& name, const std::string& body) {
+    const std::string p = dir + "/" + name + ".csv";
+    std::ofstream(p) << head << body;
+    return ReadCameraCsv(p);
+  };
+  // Rounded to 6 digits (norm 1 - 3e-7): read, normalised.
+  auto good = read("rounded", ok1 + "1002,0.04,0.1,0,0,0.707107,0.707107,0,0\n");
+  ASSERT_TRUE(good.ok()) << good.error();
+  EXPECT_NEAR(good->back().q.norm(), 1.0, 1e-15);
+  struct Bad {
+    std::string name, body, says;
+  };
+  for (const Bad& b : std::vector<Bad>{
+           {"nonfinite", ok1 + "1002,0.04,nan,0,0,1,0,0,0\n", "line 3, column tx: 'nan' is not finite"},
+           {"norm", ok1 + "1002,0.04,0,0,0,0.9,0.1,0,0\n", "line 3: quaternion"},
+           {"repeat", ok1 + ok1, "line 3: frame 1001 repeats"},
+           {"order", "1002,0.0,0,0,0,1,0,0,0\n" + ok1, "line 3: frame 1001 comes after frame 1002"},
+       }) {
+    auto r = read(b.name, b.body);
+    ASSERT_FALSE(r.ok()) << b.name;
+    EXPECT_NE(r.error().find(b.says), std::string::npos) << b.name << ": " << r.error();
+    EXPECT_NE(r.error().find(b.name + ".csv"), std::string::npos) << r.error();
+  }
 }
 
 }  // namespace
