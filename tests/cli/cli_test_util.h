@@ -6,6 +6,8 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 
 namespace pt::cli_test {
@@ -40,5 +42,19 @@ inline RunResult RunCommand(const std::string& cmd) {
 
 // Runs `pupiltrack ARGS` with stderr merged into stdout.
 inline RunResult Pupiltrack(const std::string& args) { return RunCommand(Exe() + " " + args); }
+
+// A JSON file (report.json, eval.json, params.json); throws on a parse error.
+inline nlohmann::json ReadJsonFile(const std::filesystem::path& p) {
+  std::ifstream f(p);
+  return nlohmann::json::parse(f);
+}
+
+// `pupiltrack synth FLAGS -o DIR` unless DIR already holds a generated shot
+// (truth/params.json); returns the exit code (0 when it was there).
+inline RunResult SynthOnce(const std::filesystem::path& dir, const std::string& flags) {
+  if (std::filesystem::exists(dir / "truth" / "params.json")) return {0, ""};
+  std::filesystem::remove_all(dir);
+  return Pupiltrack("synth " + flags + " -o " + dir.string());
+}
 
 }  // namespace pt::cli_test

@@ -40,20 +40,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
-nlohmann::json ReadJson(const fs::path& p) {
-  std::ifstream f(p);
-  return nlohmann::json::parse(f);
-}
+nlohmann::json ReadJson(const fs::path& p) { return ReadJsonFile(p); }
 
 fs::path Dir() { return fs::path(Scratch("hostile_solve")); }
 
 fs::path Synth(const std::string& name, const std::string& flags) {
   const fs::path dir = Dir() / name;
-  if (!fs::exists(dir / "truth" / "params.json")) {
-    fs::remove_all(dir);
-    const RunResult r = Pupiltrack("synth " + flags + " -o " + dir.string());
-    EXPECT_EQ(r.code, 0) << r.output;
-  }
+  const RunResult r = SynthOnce(dir, flags);
+  EXPECT_EQ(r.code, 0) << r.output;
   return dir;
 }
 

@@ -32,20 +32,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-nlohmann::json ReadJson(const fs::path& p) {
-  std::ifstream f(p);
-  return nlohmann::json::parse(f);
-}
+nlohmann::json ReadJson(const fs::path& p) { return ReadJsonFile(p); }
 
 // A handheld shot of `frames` frames (extra synth flags appended), made once.
 fs::path Shot(const std::string& name, const std::string& flags) {
   const fs::path dir = fs::path(Scratch("solve_verdict")) / name;
-  if (!fs::exists(dir / "truth" / "params.json")) {
-    fs::remove_all(dir);
-    const RunResult r = Pupiltrack("synth --scenario handheld --seed 1 " + flags + " -o " +
-                                   dir.string());
-    EXPECT_EQ(r.code, 0) << r.output;
-  }
+  const RunResult r = SynthOnce(dir, "--scenario handheld --seed 1 " + flags);
+  EXPECT_EQ(r.code, 0) << r.output;
   return dir;
 }
 
