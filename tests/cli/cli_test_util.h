@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
 namespace pt::cli_test {
@@ -55,6 +56,37 @@ inline RunResult SynthOnce(const std::filesystem::path& dir, const std::string& 
   if (std::filesystem::exists(dir / "truth" / "params.json")) return {0, ""};
   std::filesystem::remove_all(dir);
   return Pupiltrack("synth " + flags + " -o " + dir.string());
+}
+
+// Rewrites tracks.csv row by row: f(frame, track, u, v) returns false to drop
+// the row, or changes u, v.
+template <typename F>
+inline void RewriteTracks(const std::filesystem::path& shot, F f) {
+  std::ifstream in(shot / "tracks.csv");
+  std::ostringstream out;
+  std::string line;
+  bool header = true;
+  while (std::getline(in, line)) {
+    if (header || line.empty() || line[0] == '#') {
+      out << line << "\n";
+      header = false;
+      continue;
+    }
+    std::stringstream ss(line);
+    std::string a, b, c, d;
+    std::getline(ss, a, ',');
+    std::getline(ss, b, ',');
+    std::getline(ss, c, ',');
+    std::getline(ss, d, ',');
+    long long frame = std::stoll(a), track = std::stoll(b);
+    double u = std::stod(c), v = std::stod(d);
+    if (!f(frame, track, &u, &v)) continue;
+    char buf[128];
+    std::snprintf(buf, sizeof(buf), "%lld,%lld,%.4f,%.4f", frame, track, u, v);
+    out << buf << "\n";
+  }
+  in.close();
+  std::ofstream(shot / "tracks.csv") << out.str();
 }
 
 }  // namespace pt::cli_test

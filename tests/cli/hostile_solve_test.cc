@@ -112,38 +112,20 @@ TEST(HostileSolve, MovingObject) {
   fs::remove_all(shot);
   fs::copy(src, shot, fs::copy_options::recursive);
   // Tracks whose first observation lies in the block slide with it.
-  std::ifstream in(shot / "tracks.csv");
-  std::string line;
-  std::getline(in, line);
-  std::ostringstream out;
-  out << line << "\n";
   std::map<long long, long long> first_frame;
   std::map<long long, bool> in_block;
   int moved = 0;
-  while (std::getline(in, line)) {
-    std::stringstream ss(line);
-    std::string a, b, c, d;
-    std::getline(ss, a, ',');
-    std::getline(ss, b, ',');
-    std::getline(ss, c, ',');
-    std::getline(ss, d, ',');
-    const long long frame = std::stoll(a), track = std::stoll(b);
-    double u = std::stod(c), v = std::stod(d);
+  RewriteTracks(shot, [&](long long frame, long long track, double* u, double* v) {
     if (!first_frame.count(track)) {
       first_frame[track] = frame;
-      in_block[track] = u > 700 && u < 1100 && v > 400 && v < 700;
+      in_block[track] = *u > 700 && *u < 1100 && *v > 400 && *v < 700;
     }
-    if (in_block[track]) {
-      u += 3.0 * double(frame - first_frame[track]);
-      if (u >= 1919) continue;
-      ++moved;
-    }
-    char buf[128];
-    std::snprintf(buf, sizeof(buf), "%lld,%lld,%.4f,%.4f", frame, track, u, v);
-    out << buf << "\n";
-  }
-  in.close();
-  std::ofstream(shot / "tracks.csv") << out.str();
+    if (!in_block[track]) return true;
+    *u += 3.0 * double(frame - first_frame[track]);
+    if (*u >= 1919) return false;
+    ++moved;
+    return true;
+  });
   ASSERT_GT(moved, 300);
   const Solved s = SolveAndScore(shot);
   EXPECT_LE(s.code, 2) << s.output;

@@ -50,37 +50,6 @@ fs::path CopyShot(const fs::path& from, const std::string& name) {
   return to;
 }
 
-// Rewrites tracks.csv row by row: f(frame, track, u, v) returns false to drop
-// the row, or changes u, v.
-template <typename F>
-void RewriteTracks(const fs::path& shot, F f) {
-  std::ifstream in(shot / "tracks.csv");
-  std::ostringstream out;
-  std::string line;
-  bool header = true;
-  while (std::getline(in, line)) {
-    if (header || line.empty() || line[0] == '#') {
-      out << line << "\n";
-      header = false;
-      continue;
-    }
-    std::stringstream ss(line);
-    std::string a, b, c, d;
-    std::getline(ss, a, ',');
-    std::getline(ss, b, ',');
-    std::getline(ss, c, ',');
-    std::getline(ss, d, ',');
-    long long frame = std::stoll(a), track = std::stoll(b);
-    double u = std::stod(c), v = std::stod(d);
-    if (!f(frame, track, &u, &v)) continue;
-    char buf[128];
-    std::snprintf(buf, sizeof(buf), "%lld,%lld,%.4f,%.4f", frame, track, u, v);
-    out << buf << "\n";
-  }
-  in.close();
-  std::ofstream(shot / "tracks.csv") << out.str();
-}
-
 void ExpectFiniteOutputs(const fs::path& out) {
   for (const char* f : {"camera.csv", "points.csv", "report.json"}) {
     EXPECT_FALSE(pt::FileHasNonFinite((out / f).string())) << out / f;
