@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -30,10 +31,15 @@ struct SynthArgs {
   double exposure_tstop = 0.0;
   double noise_px = 0.3;
   double outliers = 0.02;
-  double imu_noise_scale = 1.0;
-  bool consumer_bias = false;
-  double rest_s = 0;
-  bool bump = false, track_vibration = false, bias_wander = false;
+  // Real-take preset (SynthOptions::UseRealTake) unless ideal_take; the
+  // flags below override it one by one (-1 / false: the preset's value).
+  bool ideal_take = false;
+  double imu_noise_scale = -1;
+  bool consumer_bias = false, datasheet_bias = false;
+  double rest_s = -1;
+  bool bump = false, no_bump = false;
+  bool track_vibration = false, no_track_vibration = false;
+  bool bias_wander = false, no_bias_wander = false;
   double gyro_range = 0;
   // Replay scenarios.
   std::string replay_dir, imu_replay, trajectory_replay, replay_cut;
@@ -68,7 +74,12 @@ void Setup(CLI::App& app) {
       "lens_k61.bin (a synthetic K61 calibration the raw values invert), lens_distortion.bin,\n"
       "lens_shading.bin, frames.csv, shot.json, and truth/ (body.csv, camera.csv,\n"
       "points.csv, imu_truth.csv, params.json with every value chosen). The same seed gives\n"
-      "the same bytes. Models and defaults: docs/datasets_synth.md.\n" +
+      "the same bytes. Models and defaults: docs/datasets_synth.md.\n"
+      "By default a shot is a real take (issue 13; --ideal-take drops all of it): handheld,\n"
+      "dolly and crane_long rest 2 s before \"action\" and after \"cut\" with a bump in the\n"
+      "first rest (the dolly's rails vibrate), and every simulated scenario but\n"
+      "cooke_example has a real IMU's errors: 5x the datasheet noise, consumer-MEMS\n"
+      "turn-on biases, wandering biases. Each flag below overrides its part.\n" +
           ScenarioList());
   std::vector<std::string> names;
   for (const auto& sc : pt::synth::Scenarios()) names.push_back(sc.name);
@@ -101,31 +112,51 @@ void Setup(CLI::App& app) {
   cmd->add_option("--outliers", args->outliers,
                   "share of gross outliers in tracks.csv (5-50 px offsets; default 0.02)")
       ->check(CLI::Range(0.0, 1.0));
+  cmd->add_flag("--ideal-take", args->ideal_take,
+                "the ideal take of the earlier generator: no rests, no bump, no rail vibration, "
+                "the IMU at its datasheet white noise with small turn-on biases (0.02 m/s^2, "
+                "0.002 rad/s) and no wander; the flags below still apply on top");
   cmd->add_option("--imu-noise-scale", args->imu_noise_scale,
                   "multiplies the accelerometer and gyro white-noise densities and bias random "
-                  "walks of the default MEMS class (docs/datasets_synth.md), to test a solve "
-                  "whose assumed noise is off (default 1)")
+                  "walks of the datasheet MEMS class (docs/datasets_synth.md); default 5 (a real "
+                  "MEMS part's error, issue 13), 1 with --ideal-take and for cooke_example")
       ->check(CLI::Range(0.01, 100.0));
-  cmd->add_flag("--consumer-turn-on-bias", args->consumer_bias,
-                "draw the accelerometer and gyro turn-on biases at consumer-MEMS level, "
-                "N(0, 0.1^2) m/s^2 and N(0, 0.05^2) rad/s per axis (up to ~0.2 m/s^2 and ~0.1 "
-                "rad/s; the real EuRoC recording has 0.10 m/s^2 and 0.076 rad/s) instead of the "
-                "default 0.02 m/s^2 and 0.002 rad/s (docs/datasets_synth.md)");
+  auto* consumer = cmd->add_flag(
+      "--consumer-turn-on-bias", args->consumer_bias,
+      "draw the accelerometer and gyro turn-on biases at consumer-MEMS level, N(0, 0.1^2) m/s^2 "
+      "and N(0, 0.05^2) rad/s per axis (up to ~0.2 m/s^2 and ~0.1 rad/s; the real EuRoC "
+      "recording has 0.10 m/s^2 and 0.076 rad/s); the default except with --ideal-take and for "
+      "cooke_example (docs/datasets_synth.md)");
+  cmd->add_flag("--datasheet-turn-on-bias", args->datasheet_bias,
+                "the small turn-on biases of the earlier generator, N(0, 0.02^2) m/s^2 and "
+                "N(0, 0.002^2) rad/s per axis")
+      ->excludes(consumer);
   cmd->add_option("--rest", args->rest_s,
                   "camera-motion scenarios: the camera rests S seconds before and after the "
                   "motion (a take before \"action\" and after \"cut\"), which starts and stops "
                   "over 0.5 s with minimum-jerk ramps of its rate; adds 2 S + 0.5 s of frames "
-                  "(with --frames: the whole shot); default 0 (no rest)")
+                  "(with --frames: the whole shot); default 2 for handheld, dolly and "
+                  "crane_long, 0 (no rest) with --ideal-take and for the others")
       ->check(CLI::Range(0.0, 600.0));
-  cmd->add_flag("--bump", args->bump,
-                "camera-motion scenarios: a knock on the rig (2 mm, 0.3 deg of pitch, 6 Hz in a "
-                "0.08 s Gaussian window) in the first rest, or at 0.3 s without --rest");
-  cmd->add_flag("--track-vibration", args->track_vibration,
-                "dolly: rail vibration while the dolly moves (height 0.15 + 0.08 mm at 11-29 Hz, "
-                "pitch 0.015 + 0.010 deg at 12-24 Hz)");
-  cmd->add_flag("--imu-bias-wander", args->bias_wander,
-                "slowly wandering, temperature-like biases on top of the random walk: per axis "
-                "0.02 m/s^2 / 0.002 rad/s sinusoids of 60-240 s period (docs/datasets_synth.md)");
+  auto* bump = cmd->add_flag(
+      "--bump", args->bump,
+      "camera-motion scenarios: a knock on the rig (2 mm, 0.3 deg of pitch, 6 Hz in a 0.08 s "
+      "Gaussian window) in the first rest, or at 0.3 s without a rest; the default for "
+      "handheld, dolly and crane_long");
+  cmd->add_flag("--no-bump", args->no_bump, "no knock on the rig")->excludes(bump);
+  auto* vib = cmd->add_flag(
+      "--track-vibration", args->track_vibration,
+      "dolly: rail vibration while the dolly moves (height 0.15 + 0.08 mm at 11-29 Hz, pitch "
+      "0.015 + 0.010 deg at 12-24 Hz); the dolly's default");
+  cmd->add_flag("--no-track-vibration", args->no_track_vibration, "dolly: smooth rails")
+      ->excludes(vib);
+  auto* wander = cmd->add_flag(
+      "--imu-bias-wander", args->bias_wander,
+      "slowly wandering, temperature-like biases on top of the random walk: per axis 0.02 "
+      "m/s^2 / 0.002 rad/s sinusoids of 60-240 s period (docs/datasets_synth.md); the default "
+      "except with --ideal-take and for cooke_example");
+  cmd->add_flag("--no-imu-bias-wander", args->no_bias_wander, "biases without the wander")
+      ->excludes(wander);
   cmd->add_option("--gyro-range", args->gyro_range,
                   "gyro full scale, rad/s: the synthetic K61's gyro LSB = RANGE / 32767, so "
                   "faster rates saturate in int16 (counted in params.json n_clipped); default "
@@ -183,12 +214,31 @@ void Setup(CLI::App& app) {
     options.dropped_bursts_carry_over = args->carry_over;
     options.tracks.noise_px = args->noise_px;
     options.tracks.outlier_fraction = args->outliers;
-    options.imu.ScaleNoise(args->imu_noise_scale);
+    if (!args->ideal_take) options.UseRealTake();
+    // Explicit flags override the preset, part by part.
+    const pt::synth::ImuSimOptions datasheet;
+    if (args->imu_noise_scale > 0) {
+      options.imu.accel_noise_density = datasheet.accel_noise_density;
+      options.imu.gyro_noise_density = datasheet.gyro_noise_density;
+      options.imu.accel_bias_rw = datasheet.accel_bias_rw;
+      options.imu.gyro_bias_rw = datasheet.gyro_bias_rw;
+      options.imu.ScaleNoise(args->imu_noise_scale);
+    }
     if (args->consumer_bias) options.imu.UseConsumerTurnOnBiases();
-    options.rest_s = args->rest_s;
-    options.bump = args->bump;
-    options.track_vibration = args->track_vibration;
+    if (args->datasheet_bias) {
+      options.imu.accel_bias0_sigma = datasheet.accel_bias0_sigma;
+      options.imu.gyro_bias0_sigma = datasheet.gyro_bias0_sigma;
+    }
     if (args->bias_wander) options.imu.UseBiasWander();
+    if (args->no_bias_wander) {
+      options.imu.accel_bias_wander = 0;
+      options.imu.gyro_bias_wander = 0;
+    }
+    if (args->rest_s >= 0) options.rest_s = args->rest_s;
+    if (args->bump) options.bump = true;
+    if (args->no_bump) options.bump = false;
+    if (args->track_vibration) options.track_vibration = true;
+    if (args->no_track_vibration) options.track_vibration = false;
     if (args->gyro_range > 0) options.k61.gyro_scale = args->gyro_range / 32767.0;
     const bool replay = pt::synth::FindScenario(args->scenario)->replay;
     const bool replay_flags = !args->replay_dir.empty() || !args->imu_replay.empty() ||
@@ -198,7 +248,7 @@ void Setup(CLI::App& app) {
       pt::cli::Fail("synth", "--replay-* / --imu-replay / --trajectory-replay need a replay "
                     "scenario (euroc_replay), not '" + args->scenario + "'", 2);
     }
-    if (replay && (args->imu_noise_scale != 1.0 || args->consumer_bias || args->bias_wander)) {
+    if (replay && (args->imu_noise_scale > 0 || args->consumer_bias || args->bias_wander)) {
       pt::cli::Fail("synth", "--imu-noise-scale, --consumer-turn-on-bias and --imu-bias-wander "
                     "do not apply to a replay: its IMU is the recording's", 2);
     }
@@ -279,6 +329,27 @@ void Setup(CLI::App& app) {
                 << s.options.seed << ", " << s.frames.size() << " frames, " << polls << " polls, "
                 << s.imu.stats[0].n_delivered << " accel / " << s.imu.stats[1].n_delivered
                 << " gyro samples delivered (" << secs << " s)\n";
+      const auto& o = s.options;
+      const pt::synth::ImuSimOptions datasheet;
+      std::ostringstream take;
+      if (o.rest_s > 0) take << "rests of " << o.rest_s << " s, ";
+      if (o.bump) take << "a bump, ";
+      if (o.track_vibration) take << "rail vibration, ";
+      if (!replay) {
+        take << "IMU noise " << o.imu.accel_noise_density / datasheet.accel_noise_density
+             << "x the datasheet, turn-on bias sigmas " << o.imu.accel_bias0_sigma << " m/s^2 / "
+             << o.imu.gyro_bias0_sigma << " rad/s"
+             << (o.imu.accel_bias_wander > 0 || o.imu.gyro_bias_wander > 0 ? ", wandering biases"
+                                                                           : "");
+      } else {
+        take << "the recording's IMU";
+      }
+      std::cout << "take: " << take.str()
+                << (args->ideal_take ? " (--ideal-take)"
+                    : pt::synth::SynthOptions::RealTakeSensor(o.scenario)
+                        ? " (a real take; --ideal-take drops its parts)"
+                        : "")
+                << "\n";
     }
   });
 }

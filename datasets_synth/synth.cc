@@ -1,5 +1,6 @@
 #include "datasets_synth/synth.h"
 
+#include "core/csv.h"
 #include "core/frames.h"
 
 #include <algorithm>
@@ -45,6 +46,28 @@ bool SynthOptions::Check(std::string* why) const {
     if (d <= 0) return fail("drop_polls: poll 0 (time zero) cannot be dropped, nor negative ones");
   }
   return true;
+}
+
+bool SynthOptions::RealTakeMotion(const std::string& name) {
+  return name == "handheld" || name == "dolly" || name == "crane_long";
+}
+
+bool SynthOptions::RealTakeSensor(const std::string& name) {
+  const ScenarioInfo* info = FindScenario(name);
+  return info != nullptr && !info->replay && name != "cooke_example";
+}
+
+void SynthOptions::UseRealTake() {
+  if (RealTakeMotion(scenario)) {
+    rest_s = kRealTakeRestS;
+    bump = true;
+    track_vibration = scenario == "dolly";
+  }
+  if (RealTakeSensor(scenario)) {
+    imu.ScaleNoise(kRealTakeImuNoiseScale);
+    imu.UseConsumerTurnOnBiases();
+    imu.UseBiasWander();
+  }
 }
 
 namespace {
@@ -190,8 +213,13 @@ Result<SynthShot> BuildSynthShot(const SynthOptions& options, const ProgressFn& 
   if (options.rest_s > 0) {
     n_motion = n - int(std::lround((2 * options.rest_s + options.rest_ramp_s) * options.fps));
     if (n_motion < int(std::ceil(options.rest_ramp_s * options.fps)) + 1) {
-      return R::Fail("synth: " + std::to_string(n) + " frames leave no motion between rests of " +
-                     std::to_string(options.rest_s) + " s");
+      const int need = n - n_motion + int(std::ceil(options.rest_ramp_s * options.fps)) + 1;
+      return R::Fail("synth: " + std::to_string(n) + " frames leave no motion between the rests (" +
+                     FormatDouble(options.rest_s) + " s before and after, " +
+                     std::to_string(n - n_motion) + " frames with the " +
+                     FormatDouble(options.rest_ramp_s) + " s ramps): give at least " +
+                     std::to_string(need) + " frames, or --rest 0 (or --ideal-take) for a "
+                     "shot without rests");
     }
   }
 

@@ -55,8 +55,9 @@ struct SynthOptions {
   // Replay scenarios (euroc_replay): the recording and the cut (replay.h).
   // `frames` (if > 0) overrides the cut's duration.
   ReplayOptions replay;
-  // Real-take additions (issue 13), all off by default, for the camera-motion
-  // scenarios (not cooke_example, not replays); docs/datasets_synth.md "Takes".
+  // Real-take additions (issue 13), off in the member defaults (UseRealTake
+  // below turns them on), for the camera-motion scenarios (not cooke_example,
+  // not replays); docs/datasets_synth.md "Takes".
   // rest_s > 0: the camera rests rest_s before and after the motion, which
   // starts and stops over rest_ramp_s (RestWarpTrajectory); `frames` (if > 0)
   // is then the whole shot, rests included.
@@ -68,6 +69,24 @@ struct SynthOptions {
   // Dolly track vibration (dolly only): small 11-29 Hz oscillations in height
   // and pitch while the dolly moves.
   bool track_vibration = false;
+
+  // The real-take preset (issue 13), what `pupiltrack synth` applies unless
+  // --ideal-take; the member defaults above are the ideal take (the building
+  // blocks, which the library's own tests choose explicitly). For the
+  // scenario already set in `scenario`:
+  //  - handheld, dolly, crane_long (RealTakeMotion): a rest of kRealTakeRestS
+  //    before "action" and after "cut", a bump in the first rest, and on the
+  //    dolly rail vibration;
+  //  - every simulated camera-motion scenario (not cooke_example, which
+  //    follows the specification's example, nor replays, whose IMU is
+  //    recorded): the IMU at kRealTakeImuNoiseScale x its datasheet white
+  //    noise and random walks, consumer-MEMS turn-on biases, wandering biases.
+  // Levels and sources: docs/datasets_synth.md "Takes".
+  static constexpr double kRealTakeRestS = 2.0;          // issue 13: 2-5 s
+  static constexpr double kRealTakeImuNoiseScale = 5.0;  // issue 13: 5-10x
+  static bool RealTakeMotion(const std::string& scenario);
+  static bool RealTakeSensor(const std::string& scenario);
+  void UseRealTake();
 
   // True if every value is usable; *why (if given) names the first problem.
   bool Check(std::string* why = nullptr) const;

@@ -384,6 +384,10 @@ def main():
                     help="comma-separated scenarios (default: every scenario of "
                          "`pupiltrack synth --help` except crane_long)")
     ap.add_argument("--seed", type=int, default=1, help="synth seed (default 1)")
+    ap.add_argument("--real-take", action="store_true",
+                    help="generate real takes (synth's default: rests, bump, 5x IMU noise, "
+                         "consumer-MEMS biases); without it the table is of ideal takes "
+                         "(synth --ideal-take), as its published figures are")
     ap.add_argument("--frames", type=int, default=None,
                     help="frames per shot (default: each scenario's test size)")
     ap.add_argument("--flags", default=",".join(DEFAULT_FLAGS),
@@ -427,6 +431,8 @@ def main():
         shot = os.path.join(args.workdir, scen)
         cmd = [args.pupiltrack, "synth", "--scenario", scen, "-o", shot,
                "--seed", str(args.seed), "-q"]
+        if not args.real_take:
+            cmd += ["--ideal-take"]
         if args.frames:
             cmd += ["--frames", str(args.frames)]
         log("[%s] generating: %s" % (scen, " ".join(shlex.quote(c) for c in cmd)))

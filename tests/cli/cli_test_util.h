@@ -50,12 +50,13 @@ inline nlohmann::json ReadJsonFile(const std::filesystem::path& p) {
   return nlohmann::json::parse(f);
 }
 
-// `pupiltrack synth FLAGS -o DIR` unless DIR already holds a generated shot
+// `pupiltrack synth --ideal-take FLAGS -o DIR` (the figures of the tests that
+// use it were measured on ideal takes) unless DIR already holds a generated shot
 // (truth/params.json); returns the exit code (0 when it was there).
 inline RunResult SynthOnce(const std::filesystem::path& dir, const std::string& flags) {
   if (std::filesystem::exists(dir / "truth" / "params.json")) return {0, ""};
   std::filesystem::remove_all(dir);
-  return Pupiltrack("synth " + flags + " -o " + dir.string());
+  return Pupiltrack("synth --ideal-take " + flags + " -o " + dir.string());
 }
 
 // Rewrites tracks.csv row by row: f(frame, track, u, v) returns false to drop

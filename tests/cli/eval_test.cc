@@ -28,7 +28,7 @@ TEST(CliEval, ReportsAKnownYawAndTranslation) {
   fs::remove_all(base);
   const fs::path shot = base / "shot", solve = base / "solve";
   ASSERT_EQ(
-      RunCommand(kExe + " synth --scenario dolly -q -o " + shot.string() + " --frames 24").code, 0);
+      RunCommand(kExe + " synth --ideal-take --scenario dolly -q -o " + shot.string() + " --frames 24").code, 0);
   fs::create_directories(solve);
   // camera.csv = Rz(-psi) (truth - t): yaw psi = 30 deg, t = (1, 2, 0).
   auto truth = pt::CsvTable::Read((shot / "truth" / "camera.csv").string(),
@@ -80,7 +80,7 @@ TEST(CliEval, NodalPanVisionOnlyIsADegenerateSimilaritySaidAndScoredExactly) {
   fs::remove_all(base);
   const fs::path shot = base / "shot", solve = base / "solve";
   ASSERT_EQ(
-      RunCommand(kExe + " synth --scenario nodal_pan -q -o " + shot.string() + " --frames 24")
+      RunCommand(kExe + " synth --ideal-take --scenario nodal_pan -q -o " + shot.string() + " --frames 24")
           .code,
       0);
   fs::create_directories(solve);

@@ -1,8 +1,10 @@
 // `pupiltrack synth`: the end-of-session check (handheld, 24 frames, the
-// independent checker), options, and errors.
+// independent checker), the real-take default and its flags, options, and
+// errors.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -24,7 +26,7 @@ TEST(CliSynth, HandheldPassesTheChecker) {
   const fs::path dir = fs::path(PT_BINARY_DIR) / "test_scratch" / "cli_synth_handheld";
   fs::remove_all(dir);
   const CmdRun r =
-      RunCommand(kExe + " synth --scenario handheld -o " + dir.string() + " --frames 24");
+      RunCommand(kExe + " synth --ideal-take --scenario handheld -o " + dir.string() + " --frames 24");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("24 frames"), std::string::npos) << r.output;
   const CmdRun c =
@@ -38,7 +40,7 @@ TEST(CliSynth, HandheldPassesTheChecker) {
 TEST(CliSynth, NoiseAndOutlierOptionsReachParams) {
   const fs::path dir = fs::path(PT_BINARY_DIR) / "test_scratch" / "cli_synth_opts";
   fs::remove_all(dir);
-  const CmdRun r = RunCommand(kExe + " synth --scenario dolly -q -o " + dir.string() +
+  const CmdRun r = RunCommand(kExe + " synth --ideal-take --scenario dolly -q -o " + dir.string() +
                               " --frames 12 --noise-px 0.5 --outliers 0 --seed 4");
   ASSERT_EQ(r.code, 0) << r.output;
   std::ifstream in(dir / "truth" / "params.json");
@@ -61,7 +63,7 @@ TEST(CliSynth, ImagesWithMotionBlurAndIrisExposure) {
   fs::remove_all(dir);
   fs::remove_all(dir0);
   const std::string common =
-      " synth --scenario handheld -q --frames 1 --images --motion-blur 2 "
+      " synth --ideal-take --scenario handheld -q --frames 1 --images --motion-blur 2 "
       "--shutter 90 -o ";
   const CmdRun r = RunCommand(kExe + common + dir.string() + " --exposure-tstop 2.8");
   ASSERT_EQ(r.code, 0) << r.output;
@@ -112,6 +114,73 @@ TEST(CliSynth, ImagesWithMotionBlurAndIrisExposure) {
             0);
   EXPECT_NE(RunCommand(kExe + " synth --scenario handheld -q -o " + dir.string() +
                        " --frames 1 --images --exposure-tstop -1")
+                .code,
+            0);
+}
+
+// Without flags a shot is a real take (issue 13): handheld rests 2 s before
+// and after its 48 frames of motion (48 + 4.5 s x 24 = 156 frames), a bump in
+// the first rest, the IMU at 5x the datasheet noise with consumer-MEMS
+// turn-on biases and wander; the real take passes the independent checker;
+// --ideal-take writes none of it, and each flag overrides its part.
+TEST(CliSynth, RealTakeByDefault) {
+  const fs::path root = fs::path(PT_BINARY_DIR) / "test_scratch" / "cli_synth_take";
+  fs::remove_all(root);
+  const CmdRun r = RunCommand(kExe + " synth --scenario handheld -o " + (root / "real").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("156 frames"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("take: rests of 2 s, a bump"), std::string::npos) << r.output;
+  const CmdRun c = RunCommand("python3 " + std::string(PT_SHARED_DIR) + "/tools/check_shot.py " +
+                              (root / "real").string());
+  EXPECT_EQ(c.code, 0) << c.output;
+  const nlohmann::json real = pt::cli_test::ReadJsonFile(root / "real" / "truth" / "params.json");
+  ASSERT_TRUE(real.contains("take")) << real.dump();
+  EXPECT_EQ(real["take"]["rest"]["rest_s"], 2.0);
+  EXPECT_EQ(real["take"]["rest"]["motion_frames"], 48);
+  EXPECT_TRUE(real["take"].contains("bump"));
+  EXPECT_EQ(real["n_frames"], 156);
+
+  ASSERT_EQ(RunCommand(kExe + " synth --ideal-take --scenario handheld -q -o " +
+                       (root / "ideal").string())
+                .code,
+            0);
+  const nlohmann::json ideal = pt::cli_test::ReadJsonFile(root / "ideal" / "truth" / "params.json");
+  EXPECT_FALSE(ideal.contains("take"));
+  EXPECT_EQ(ideal["n_frames"], 48);
+  for (const char* s : {"accel", "gyro"}) {
+    SCOPED_TRACE(s);
+    EXPECT_NEAR(real["imu"][s]["noise_density"].get<double>(),
+                5.0 * ideal["imu"][s]["noise_density"].get<double>(), 1e-15);
+    EXPECT_NEAR(real["imu"][s]["bias_rw"].get<double>(),
+                5.0 * ideal["imu"][s]["bias_rw"].get<double>(), 1e-15);
+  }
+  EXPECT_EQ(real["imu"]["accel"]["bias0_sigma"], 0.1);
+  EXPECT_EQ(real["imu"]["gyro"]["bias0_sigma"], 0.05);
+  EXPECT_EQ(ideal["imu"]["gyro"]["bias0_sigma"], 0.002);
+  ASSERT_TRUE(real["imu_bias_wander"]["gyro"].is_array()) << real["imu_bias_wander"].dump();
+  EXPECT_EQ(std::abs(real["imu_bias_wander"]["gyro"][0]["amplitude"].get<double>()), 0.002);
+
+  // Flags override the preset part by part: no rest, no bump, datasheet noise
+  // and biases, no wander = the ideal take, byte for byte.
+  ASSERT_EQ(RunCommand(kExe + " synth --scenario handheld -q --rest 0 --no-bump "
+                       "--imu-noise-scale 1 --datasheet-turn-on-bias --no-imu-bias-wander -o " +
+                       (root / "flags").string())
+                .code,
+            0);
+  for (const char* f : {"kdi.bin", "tracks.csv", "frames.csv", "truth/camera.csv"}) {
+    std::ifstream a(root / "ideal" / f, std::ios::binary), b(root / "flags" / f, std::ios::binary);
+    const std::string sa((std::istreambuf_iterator<char>(a)), {}), sb((std::istreambuf_iterator<char>(b)), {});
+    EXPECT_FALSE(sa.empty()) << f;
+    EXPECT_TRUE(sa == sb) << f;
+  }
+  // A --frames too short for the rests says what to do.
+  const CmdRun s = RunCommand(kExe + " synth --scenario handheld -q --frames 24 -o " +
+                              (root / "short").string());
+  EXPECT_NE(s.code, 0);
+  EXPECT_NE(s.output.find("--rest 0"), std::string::npos) << s.output;
+  // Conflicting flags are refused.
+  EXPECT_NE(RunCommand(kExe + " synth --scenario handheld -q --bump --no-bump -o " +
+                       (root / "bad").string())
                 .code,
             0);
 }

@@ -21,7 +21,7 @@ const fs::path& Shot() {
     const fs::path d = fs::path(pt::cli_test::Scratch("cli_track_handheld"));
     if (!fs::exists(d / "images" / "frame_001004.png")) {
       const RunResult r =
-          Pupiltrack("synth --scenario handheld -q --frames 4 --images -o " + d.string());
+          Pupiltrack("synth --ideal-take --scenario handheld -q --frames 4 --images -o " + d.string());
       EXPECT_EQ(r.code, 0) << r.output;
     }
     return d;
