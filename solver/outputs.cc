@@ -96,6 +96,7 @@ Status WriteReportJson(const std::string& path, const SolverInput& in, const Sol
           {"points_checked", v.points_checked},
           {"points_behind_camera", v.points_behind},
           {"points_depth_undetermined", v.points_depth_undetermined},
+          {"points_depth_undetermined_ids", v.depth_undetermined_ids},
           {"camera_path_m", Num(v.path_length_m)},
           {"rotation_span_deg", Num(v.rotation_span_deg)},
           {"position_span_m", Num(v.position_span_m)},

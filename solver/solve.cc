@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "ceres/ceres.h"
+#include "core/csv.h"
 #include "core/frames.h"
 #include "imu/preintegration_factor.h"
 #include "lie/manifold.h"
@@ -886,7 +887,18 @@ Result<SolveResult> SolveLoadedUnassessed(const SolverInput& in, const SolveOpti
 
 Result<SolveResult> SolveLoaded(const SolverInput& in, const SolveOptions& opt) {
   auto res = SolveLoadedUnassessed(in, opt);
-  if (res.ok()) res->verdict = AssessSolve(in, res.value(), opt.use_imu);
+  if (res.ok()) {
+    res->verdict = AssessSolve(in, res.value(), opt.use_imu);
+    const SolveVerdict& v = res->verdict;
+    if (v.points_depth_undetermined > 0 && !(v.median_parallax_deg < VerdictOptions{}.min_parallax_deg)) {
+      res->warnings.push_back(
+          std::to_string(v.points_depth_undetermined) + " of " + std::to_string(v.points_checked) +
+          " points are seen over less than " + FormatDouble(VerdictOptions{}.depth_undetermined_deg) +
+          " deg (e.g. only while the camera rests): their depths are not determined, points.csv "
+          "holds them where the weak depth prior left them; their track ids are in report.json "
+          "verdict.figures.points_depth_undetermined_ids");
+    }
+  }
   return res;
 }
 
@@ -915,9 +927,9 @@ Result<SolveResult> SolveLoadedUnassessed(const SolverInput& in, const SolveOpti
   res.timings.push_back({"init", Seconds(t0)});
   {
     std::ostringstream m;
-    m << "init: vision ray RMS " << init.vision_rms_px << " px";
+    m << "init: vision ray sigma " << init.vision_sigma_px << " px (robust)";
     if (opt.use_imu) {
-      m << ", joint " << init.joint_rms_px << " px; " << init.imu_windows << " IMU windows ("
+      m << ", joint " << init.joint_sigma_px << " px; " << init.imu_windows << " IMU windows ("
         << init.uncovered_windows << " not covered), scale " << init.scale << ", |g| "
         << init.gravity_norm << ", b_a " << init.accel_bias.transpose() << " m/s^2";
     }

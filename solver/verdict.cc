@@ -225,6 +225,7 @@ SolveVerdict AssessSolve(const SolverInput& in, const SolveResult& res, bool use
       ++v.points_behind;
     } else if (deg < o.depth_undetermined_deg) {
       ++v.points_depth_undetermined;
+      if (size_t(j) < in.track_ids.size()) v.depth_undetermined_ids.push_back(in.track_ids[j]);
     }
   }
   v.median_parallax_deg = angles.empty() ? -1.0 : Median(angles);
@@ -241,14 +242,12 @@ SolveVerdict AssessSolve(const SolverInput& in, const SolveResult& res, bool use
             std::string(use_imu && !v.static_camera ? ", td and biases" : "") +
             " are what this solve determines");
   }
-  const int bad = v.points_behind + v.points_depth_undetermined;
-  if (v.points_checked > 0 && bad > o.max_bad_point_fraction * v.points_checked &&
+  std::sort(v.depth_undetermined_ids.begin(), v.depth_undetermined_ids.end());
+  if (v.points_checked > 0 && v.points_behind > o.max_bad_point_fraction * v.points_checked &&
       !(v.median_parallax_deg < o.min_parallax_deg)) {
     add("depths", VerdictLevel::kDegraded,
-        std::to_string(bad) + " of " + std::to_string(v.points_checked) +
-            " points have no determined depth (" + std::to_string(v.points_behind) +
-            " behind a camera that sees them, " + std::to_string(v.points_depth_undetermined) +
-            " seen over less than " + Fmt(o.depth_undetermined_deg) + " deg)");
+        std::to_string(v.points_behind) + " of " + std::to_string(v.points_checked) +
+            " points lie behind a camera that sees them");
   }
 
   // Uncertainty and the inertial part.

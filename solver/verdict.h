@@ -30,9 +30,15 @@
 //    structure (point depths) and, without an IMU, the positions are not
 //    determined -> degraded, and the rotations (and td and biases) are what
 //    the report should be read for.
-//  - depths: points behind a camera that sees them, or with a triangulation
-//    angle under depth_undetermined_deg (their depth unknown), as a fraction
-//    of the solved points > max_bad_point_fraction -> degraded.
+//  - depths: points behind a camera that sees them, as a fraction of the
+//    solved points > max_bad_point_fraction -> degraded (a sign of a wrong
+//    solve). Points with a triangulation angle under depth_undetermined_deg
+//    (their depth unknown: seen only while the camera rests, or too far)
+//    are counted and listed (track ids) and solve warns, but they do not
+//    degrade a solve: a real take's rests before "action" and after "cut"
+//    have them by the hundred and the cameras are not the worse for them;
+//    when they are the majority, the median parallax is under 0.05 deg and
+//    the parallax check below names it.
 //  - static: every solved camera within static_rotation_deg and
 //    static_position_m of the first -> degraded: td is not determined (at
 //    rest the inertial increments change with td only through the sensor
@@ -91,6 +97,7 @@ struct SolveVerdict {
   double inlier_fraction = 0, rms_px = 0;
   double median_parallax_deg = 0;  // -1: no point seen from two solved frames
   int points_checked = 0, points_behind = 0, points_depth_undetermined = 0;
+  std::vector<long long> depth_undetermined_ids;  // their track ids, ascending
   double path_length_m = 0, max_speed_mps = 0;
   double rotation_span_deg = 0, position_span_m = 0;  // largest from the first solved frame
   bool static_camera = false;

@@ -294,12 +294,17 @@ RayGeometry Geometry(const SolverInput& in, const Rays& rays, size_t i, double s
   return g;
 }
 
-// Per-axis RMS (px) of the ray residuals with rotations R and positions p,
-// over constraints within `cap_px` (outliers excluded from the figure).
-double RayRmsPx(const SolverInput& in, const Rays& rays, const std::vector<Mat3>& R,
-                const std::vector<Vec3>& p, const std::vector<double>& rho, double cap_px) {
-  double sum = 0;
-  int n = 0;
+// Robust per-axis sigma (px) of the ray residuals with rotations R and
+// positions p: sigma = sqrt(median(e^2) / (2 ln 2)), e^2 the squared ray
+// residual of a constraint (two degrees of freedom), since for per-axis
+// Gaussian noise e^2 / sigma^2 ~ chi^2(2), whose median is 2 ln 2. The
+// median keeps the outliers of a real track set (2 % at 5-50 px in our
+// shots; a capped RMS read 2.3 px on a 0.3 px handheld) out of the figure
+// the init's checks compare with the track noise.
+double RayRobustSigmaPx(const SolverInput& in, const Rays& rays, const std::vector<Mat3>& R,
+                        const std::vector<Vec3>& p, const std::vector<double>& rho) {
+  std::vector<double> e2s;
+  e2s.reserve(in.observations.size());
   for (size_t i = 0; i < in.observations.size(); ++i) {
     if (!IsConstraint(in, rays, i)) continue;
     const Observation& o = in.observations[i];
@@ -311,12 +316,10 @@ double RayRmsPx(const SolverInput& in, const Rays& rays, const std::vector<Mat3>
                                   g.weight, r)) {
       continue;
     }
-    const double e2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-    if (e2 > cap_px * cap_px) continue;
-    sum += e2;
-    ++n;
+    e2s.push_back(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
   }
-  return n > 0 ? std::sqrt(sum / (2.0 * n)) : 0.0;
+  if (e2s.empty()) return 0.0;
+  return std::sqrt(Median(e2s) / (2.0 * std::log(2.0)));
 }
 
 // Frame-to-frame rotation seeds from the bearings of common tracks (vision
@@ -1128,6 +1131,7 @@ struct InitSolution {
   std::vector<Vec3> p, v;
   std::vector<double> rho;
   Vec3 g_G = Vec3(0, 0, -kGravity), ba = Vec3::Zero(), bg = Vec3::Zero();
+  double td_s = 0;  // the windows' time offset (GyroCandidate::td_s)
   InitReport rep;
 };
 
@@ -1213,7 +1217,7 @@ Status RunStages(const SolverInput& input, const SolveOptions& options, const Ra
       for (int k = 0; k < nf; ++k) R[k] = R[k] * SO3d::exp(phi[k]).matrix();
     }
   }
-  rep->vision_rms_px = RayRmsPx(input, rays, R, p, rho, 20.0);
+  rep->vision_sigma_px = RayRobustSigmaPx(input, rays, R, p, rho);
 
   if (imu) {
     // Stage B: inertial alignment of the up-to-scale vision positions.
@@ -1347,14 +1351,14 @@ Status RunStages(const SolverInput& input, const SolveOptions& options, const Ra
     ceres::Solver::Summary js;
     ceres::Solve(jo, &joint, &js);
     LogCeresSummary("init: joint stage C", js);
-    rep->joint_rms_px = RayRmsPx(input, rays, R, p, rho, 20.0);
+    rep->joint_sigma_px = RayRobustSigmaPx(input, rays, R, p, rho);
     const bool bad = js.termination_type == ceres::FAILURE || !g_G.allFinite() ||
-                     rep->joint_rms_px > 1.5 * rep->vision_rms_px + 0.5 * sigma;
+                     rep->joint_sigma_px > 1.5 * rep->vision_sigma_px + 0.5 * sigma;
     if (bad) {
       rep->joint_rejected = true;
       rep->warnings.push_back(
-          "init: joint visual-inertial refinement rejected (ray RMS " +
-          std::to_string(rep->joint_rms_px) + " px vs " + std::to_string(rep->vision_rms_px) +
+          "init: joint visual-inertial refinement rejected (ray sigma " +
+          std::to_string(rep->joint_sigma_px) + " px vs " + std::to_string(rep->vision_sigma_px) +
           " px after the vision stage); using the inertial alignment");
       p = pB;
       v = vB;
@@ -1369,6 +1373,10 @@ Status RunStages(const SolverInput& input, const SolveOptions& options, const Ra
 struct GyroCandidate {
   std::string source;
   Vec3 b_g = Vec3::Zero();
+  // The time offset the windows are preintegrated at: the vision candidate
+  // carries the td estimated with its bias (a 2.8 ms offset turns a 2 rad/s
+  // whip's rotation by 0.3 deg, ~10 px at f = 2000 px, if left at 0).
+  double td_s = 0;
 };
 
 // The gyro-bias candidates (gyro_bias_init.h), in the order they are tried:
@@ -1436,7 +1444,7 @@ std::vector<GyroCandidate> GyroBiasCandidates(const SolverInput& input, const So
     report->td_vision_s = est.td_s;
     report->gyro_bias_pairs = est.pairs_used;
     report->gyro_bias_rms_rad = est.rms_rad;
-    if (report->gyro_bias_vision_sigma < 0.01) out.push_back({"vision", est.b_g});
+    if (report->gyro_bias_vision_sigma < 0.01) out.push_back({"vision", est.b_g, est.td_s});
   } else {
     report->attempts.push_back("vision gyro bias not estimated: " + est.why);
   }
@@ -1460,19 +1468,20 @@ std::vector<GyroCandidate> GyroBiasCandidates(const SolverInput& input, const So
 
 // Plausibility of an inertial alignment (vi_init.h): the unconstrained
 // linear |g| within 1 m/s^2 of 9.80665, |b_a| <= 0.5 m/s^2 (beyond a MEMS
-// accelerometer's turn-on range), the ray RMS of the kept stage (C, or A
-// where C was rejected) within 4 track-noise sigmas. score: the sum of the
+// accelerometer's turn-on range), the robust ray sigma of the kept stage
+// (C, or A where C was rejected; RayRobustSigmaPx) within 4 track-noise
+// sigmas. score: the sum of the
 // three ratios to their bounds (the least implausible when none passes).
 bool PlausibleAlignment(const InitReport& rep, const Vec3& ba, double sigma, std::string* why,
                         double* score) {
   const double dg = std::abs(rep.gravity_norm - kGravity);
-  const double rms = rep.joint_rejected || rep.joint_rms_px <= 0 ? rep.vision_rms_px
-                                                                  : rep.joint_rms_px;
+  const double rms = rep.joint_rejected || rep.joint_sigma_px <= 0 ? rep.vision_sigma_px
+                                                                    : rep.joint_sigma_px;
   *score = dg / 1.0 + ba.norm() / 0.5 + rms / (4.0 * sigma);
   std::ostringstream m;
   if (!(dg <= 1.0)) m << "|g| off by " << dg << " m/s^2; ";
   if (!(ba.norm() <= 0.5)) m << "|b_a| " << ba.norm() << " m/s^2 beyond 0.5; ";
-  if (!(rms <= 4.0 * sigma)) m << "ray RMS " << rms << " px beyond 4 sigma; ";
+  if (!(rms <= 4.0 * sigma)) m << "ray sigma " << rms << " px beyond 4 track sigmas; ";
   *why = m.str();
   if (!why->empty()) why->resize(why->size() - 2);
   return why->empty();
@@ -1503,8 +1512,9 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
   // Gyro rotations. The gyro bias first (gyro_bias_init.h): candidates from
   // the visual relative rotations of consecutive frames, from a static
   // stretch, and zero (the former init); stages A-C are run from each in
-  // turn until the alignment is plausible (PlausibleAlignment). td = 0
-  // throughout (the full solve estimates it).
+  // turn until the alignment is plausible (PlausibleAlignment), each at its
+  // own td (the vision candidate's estimate, else 0; the full solve refines
+  // it).
   InitSolution sol;
   GyroChain chain;
   if (imu) {
@@ -1520,14 +1530,16 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
     double best_score = std::numeric_limits<double>::infinity();
     for (const GyroCandidate& c : cands) {
       const FrameWindows w =
-          c.b_g.isZero() ? win0
-                         : PreintegrateFrameWindows(input, options.imu_noise, 0.0,
-                                                    std::vector<std::array<double, 6>>(
-                                                        nf, {0, 0, 0, c.b_g[0], c.b_g[1], c.b_g[2]}));
+          c.b_g.isZero() && c.td_s == 0
+              ? win0
+              : PreintegrateFrameWindows(input, options.imu_noise, c.td_s,
+                                         std::vector<std::array<double, 6>>(
+                                             nf, {0, 0, 0, c.b_g[0], c.b_g[1], c.b_g[2]}));
       const GyroChain gc = ChainGyro(w, nf, &rel);
       InitSolution s;
       s.R = gc.R;
       s.bg = c.b_g;
+      s.td_s = c.td_s;
       const Status st = RunStages(input, options, rays, has_point, nobs_frame, w, gc, &s);
       if (!st.ok()) {
         report->attempts.push_back(c.source + ": " + st.error());
@@ -1538,8 +1550,8 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
       const bool ok = PlausibleAlignment(s.rep, s.ba, sigma, &why, &score);
       std::ostringstream line;
       line << c.source << " b_g (" << c.b_g.transpose() << ") rad/s: |g| " << s.rep.gravity_norm
-           << " m/s^2, |b_a| " << s.ba.norm() << " m/s^2, ray RMS " << s.rep.vision_rms_px
-           << " / " << s.rep.joint_rms_px << " px: " << (ok ? "plausible" : why);
+           << " m/s^2, |b_a| " << s.ba.norm() << " m/s^2, ray sigma " << s.rep.vision_sigma_px
+           << " / " << s.rep.joint_sigma_px << " px: " << (ok ? "plausible" : why);
       report->attempts.push_back(line.str());
       if (ok || score < best_score) {
         best_score = score;
@@ -1581,8 +1593,8 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
     // and the attempts stay).
     const InitReport& r = sol.rep;
     report->gravity_norm = r.gravity_norm;
-    report->vision_rms_px = r.vision_rms_px;
-    report->joint_rms_px = r.joint_rms_px;
+    report->vision_sigma_px = r.vision_sigma_px;
+    report->joint_sigma_px = r.joint_sigma_px;
     report->scale = r.scale;
     report->joint_rejected = r.joint_rejected;
     report->vision_seed = r.vision_seed;
@@ -1650,7 +1662,7 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
     for (int i = 0; i < 3; ++i) state->points[j][i] = pw[i];
     state->point_valid[j] = true;
   }
-  state->td_s = 0.0;
+  state->td_s = sol.td_s;
   return Status::Ok();
 }
 

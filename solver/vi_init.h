@@ -9,25 +9,28 @@
 //
 // IMU-aided (options.use_imu):
 // 1. Rotations from the gyro: R_G_B(k) = prod dR of the preintegrated windows
-//    [t_m, t_{m+1}] at a gyro bias b_g and td = 0, G = the first body frame.
+//    [t_m, t_{m+1}] at a gyro bias b_g and a time offset td (the vision
+//    candidate's estimate, else 0), G = the first body frame.
 //    b_g first (solver/gyro_bias_init.h, issue 13): candidates tried in turn,
 //    stages 2-4 run from each until the alignment is plausible
 //    (PlausibleAlignment: linear |g| within 1 m/s^2 of 9.80665, |b_a| <= 0.5
-//    m/s^2, ray RMS of the kept stage <= 4 track-noise sigmas); none: the
+//    m/s^2, the robust ray sigma of the kept stage <= 4 track-noise sigmas:
+//    sqrt(median(e^2) / (2 ln 2)), so a track set's outliers do not count);
+//    none: the
 //    least implausible (sum of the three ratios to their bounds), warning.
 //    a. "vision": the visual relative rotations of the frame pairs (k, k+s),
 //       s = 1, 2, 4, 8 (epipolar pose with parallax, Wahba without) against
 //       the gyro's, linear least squares in [b_g, td] on dR_dbg and
-//       dtheta_dtd, re-preintegrated and solved again twice; used if its
-//       1-sigma is below 0.01 rad/s;
+//       dtheta_dtd, re-preintegrated and solved again twice; used (its b_g
+//       and its td) if its 1-sigma is below 0.01 rad/s;
 //    b. "static": the mean gyro over the longest static stretch (>= 1 s of
 //       frames whose tracks move by a median below 3 sigma / f, the gyro's
 //       spread about its mean below 0.1 rad/s);
 //    c. "zero": the former init.
 //    Order: zero first unless a candidate lies beyond 3 gyro_bias_prior_sigma,
 //    then a, b, c (GyroBiasCandidates in vi_init.cc says why).
-//    The kept b_g goes into the state (every frame's b_g); td is left to the
-//    full solve (the estimate is reported only).
+//    The kept b_g goes into the state (every frame's b_g), and the kept
+//    candidate's td (the full solve refines it).
 // 2. Vision stage (A): structure and positions up to scale, rotations fixed:
 //    points in inverse depth rho (1/m) along their first ray (InitRayCost),
 //    p_first = 0, a weak depth prior (log depth ~ ln default_depth_m +- 1)
@@ -44,10 +47,10 @@
 //    (soft), s ~ 1 +- 3, b_a ~ 0 +- accel_bias_prior_sigma.
 // 4. Joint refinement (C), rotations fixed: rays (InitRayCost) + IMU rows +
 //    the priors, from the scaled stage-A / stage-B values. Quality check: the
-//    per-axis ray RMS (px) after C must not exceed 1.5x that after A plus
+//    robust ray sigma (px) after C must not exceed 1.5x that after A plus
 //    0.5 sigma; otherwise stage B's values are kept (warning).
-// 5. W = G rotated so that g_G maps to (0, 0, -9.80665); b_a and b_g into
-//    the state (td = 0).
+// 5. W = G rotated so that g_G maps to (0, 0, -9.80665); b_a, b_g and the
+//    candidate's td into the state.
 //
 // Vision only (--no-imu): the gyro is not used.
 // 1. Rotation chain: frame-to-frame rotations from the bearings of common
@@ -111,8 +114,11 @@ struct InitReport {
   double gravity_norm = 0;    // |g_G| of the unconstrained linear alignment (m/s^2)
   double median_depth_m = 0;  // median point distance after the init
   double parallax_deg = 0;    // median ray angle between a point's first and last view
-  double vision_rms_px = 0;   // per-axis ray RMS after stage A (px)
-  double joint_rms_px = 0;    // after stage C (px; 0: not run)
+  // Robust per-axis ray residual sigma (px; the median's, outliers left
+  // out: vi_init.cc RayRobustSigmaPx) after stage A, and after stage C (0:
+  // not run).
+  double vision_sigma_px = 0;
+  double joint_sigma_px = 0;
   double scale = 0;           // stage-B scale of the vision positions
   Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();  // m/s^2, body
   bool joint_rejected = false;  // stage C failed the quality check

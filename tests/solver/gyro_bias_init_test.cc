@@ -205,8 +205,8 @@ TEST(GyroBiasInit, EurocReplayMidFlightSolves) {
   int solved = 0;
   for (const auto& f : r.value().frames) solved += f.solved ? 1 : 0;
   std::cerr << "mid_flight: init |g| " << init.gravity_norm << " (b_g from "
-            << init.gyro_bias_source << ": " << init.gyro_bias.transpose() << "), ray RMS "
-            << init.vision_rms_px << " / " << init.joint_rms_px << " px; solved " << solved << "/"
+            << init.gyro_bias_source << ": " << init.gyro_bias.transpose() << "), ray sigma "
+            << init.vision_sigma_px << " / " << init.joint_sigma_px << " px; solved " << solved << "/"
             << r.value().frames.size() << ", position RMSE " << ev.value().position_rmse_m * 100
             << " cm (yaw + translation; tilt " << ev.value().gravity_rmse_deg << " deg, sigma "
             << r.value().tilt_sigma_rad * 180.0 / M_PI << "), " << rig.position_rmse_m * 100

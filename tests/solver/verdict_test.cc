@@ -16,6 +16,8 @@
 //  - 40 % of the observations outliers -> degraded "inliers", 60 % -> failed;
 //  - the covariance not computed -> degraded "uncertainty";
 //  - 20 % of the points behind the cameras -> degraded "depths";
+//  - 20 % of the points 10 km away (seen over 0.006 deg) -> still good, the
+//    points counted and their ids listed;
 //  - the IMU noise factors of 2000 (45x in sigma) -> degraded "imu_noise".
 #include <gtest/gtest.h>
 
@@ -178,6 +180,14 @@ TEST(Verdict, UncertaintyDepthsAndImu) {
   const SolveVerdict vd = AssessSolve(c.in, c.res, true);
   EXPECT_TRUE(Names(vd, "depths", VerdictLevel::kDegraded));
   EXPECT_EQ(vd.points_behind, 12);
+  c = Build();
+  for (int j = 0; j < 12; ++j) c.res.state.points[j][2] = 1e4;  // 1.1 m baseline at 10 km
+  const SolveVerdict far = AssessSolve(c.in, c.res, true);
+  EXPECT_EQ(far.level, VerdictLevel::kGood);
+  EXPECT_EQ(far.points_depth_undetermined, 12);
+  ASSERT_EQ(far.depth_undetermined_ids.size(), 12u);
+  EXPECT_EQ(far.depth_undetermined_ids.front(), 0);
+  EXPECT_EQ(far.depth_undetermined_ids.back(), 11);
   c = Build();
   c.res.imu_noise_estimated = true;
   c.res.imu_noise_scale_accel = c.res.imu_noise_estimate_accel = 2000.0;
