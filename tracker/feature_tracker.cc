@@ -102,9 +102,15 @@ struct FeatureTracker::Impl {
     stats.max_track_length = std::max(stats.max_track_length, t.length);
   }
 
-  // Inside the trackable area for a template of half side `half`.
+  // Inside the trackable area for a template of half side `half`: the
+  // template inside the image with a 2 px margin past border_px, or, with
+  // clipped templates, the point itself at least border_px + 1 px from the
+  // edge (its own pixel's central difference inside the image).
+  double Margin(int half) const {
+    return opt.clip_templates ? opt.border_px + 1 : opt.border_px + half + 2;
+  }
   bool Allowed(const Eigen::Vector2d& uv, int half) const {
-    const double b = opt.border_px + half + 2;
+    const double b = Margin(half);
     if (!(uv.x() >= b && uv.y() >= b && uv.x() <= width - 1 - b && uv.y() <= height - 1 - b)) {
       return false;
     }
@@ -333,7 +339,8 @@ void FeatureTracker::AddFrame(long long frame, const float* grey, const FrameGeo
           verdict[size_t(i)] = 4;
           continue;
         }
-        AlignResult a = AlignTemplate(tr.tpl, cur_plane, klt, 10, 5e-3, tr.A);
+        AlignResult a =
+            AlignTemplate(tr.tpl, cur_plane, klt, 10, 5e-3, tr.A, opt.clip_templates);
         if (a.ok) a.ncc = appearance_ncc(tr, a);
         if (!a.ok || (a.p - klt).norm() > opt.refine_max_px || a.ncc < opt.min_ncc) {
           verdict[size_t(i)] = 3;
@@ -386,7 +393,8 @@ void FeatureTracker::AddFrame(long long frame, const float* grey, const FrameGeo
       t.A = al[i].A;
       if (al[i].ncc < opt.rekey_ncc) {
         FeatureTemplate fresh;
-        if (MakeTemplate(cur_plane, t.uv, t.tpl.half, &fresh) && fresh.h_ok) {
+        if (MakeTemplate(cur_plane, t.uv, t.tpl.half, &fresh, opt.clip_templates) &&
+            fresh.h_ok) {
           t.tpl = std::move(fresh);
           t.tpl_noise_var = noise_var;
           t.A.setIdentity();
@@ -441,7 +449,7 @@ void FeatureTracker::AddFrame(long long frame, const float* grey, const FrameGeo
     } else {
       m.Mask().copyTo(mask);
     }
-    const int b = opt.border_px + opt.template_half_min + 2;
+    const int b = int(std::ceil(m.Margin(opt.template_half_min)));
     mask.rowRange(0, b) = 0;
     mask.rowRange(m.height - b, m.height) = 0;
     mask.colRange(0, b) = 0;
@@ -545,10 +553,12 @@ void FeatureTracker::AddFrame(long long frame, const float* grey, const FrameGeo
       // The largest template that fits here (down to template_half_min).
       const double edge = std::min(std::min(t.uv.x(), t.uv.y()),
                                    std::min(m.width - 1 - t.uv.x(), m.height - 1 - t.uv.y()));
-      const int half =
-          std::min(opt.template_half, int(std::floor(edge)) - opt.border_px - 2);
-      if (half < opt.template_half_min || !m.Allowed(t.uv, half) ||
-          !MakeTemplate(cur_plane, t.uv, half, &t.tpl) || !t.tpl.h_ok) {
+      // Clipped templates: the full size, clipped to the image there.
+      const int half = opt.clip_templates
+                           ? opt.template_half
+                           : std::min(opt.template_half, int(std::floor(edge)) - opt.border_px - 2);
+      if ((!opt.clip_templates && half < opt.template_half_min) || !m.Allowed(t.uv, half) ||
+          !MakeTemplate(cur_plane, t.uv, half, &t.tpl, opt.clip_templates) || !t.tpl.h_ok) {
         continue;
       }
       if (opt.centre_min_variance) {

@@ -9,26 +9,37 @@ namespace pt::tracker {
 
 namespace {
 
-// H = sum_i J_i J_i^T about the template's feature point (offsets d_i = x0 +
-// (x, y)), and whether it is invertible with margin.
-void ComputeHessian(FeatureTemplate* tpl) {
-  const int side = 2 * tpl->half + 1;
-  tpl->H.setZero();
+// H = sum_i J_i J_i^T, J_i = [gx dx, gx dy, gy dx, gy dy, gx, gy]_i, over the
+// side x side pixels with offsets d_i = x0 + (x, y) (a pixel with zero
+// gradient adds nothing: the clipped ones).
+Eigen::Matrix<double, 6, 6> HessianOf(const Eigen::Vector2d& x0, int side, const float* gx,
+                                      const float* gy) {
+  Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
   size_t k = 0;
   for (int y = 0; y < side; ++y) {
     for (int x = 0; x < side; ++x, ++k) {
-      const double dx = tpl->x0.x() + x, dy = tpl->x0.y() + y;
-      const double gx = tpl->gx[k], gy = tpl->gy[k];
+      if (gx[k] == 0 && gy[k] == 0) continue;
+      const double dx = x0.x() + x, dy = x0.y() + y;
+      const double gxk = gx[k], gyk = gy[k];
       Eigen::Matrix<double, 6, 1> J;
-      J << gx * dx, gx * dy, gy * dx, gy * dy, gx, gy;
-      tpl->H.selfadjointView<Eigen::Lower>().rankUpdate(J);
+      J << gxk * dx, gxk * dy, gyk * dx, gyk * dy, gxk, gyk;
+      H.selfadjointView<Eigen::Lower>().rankUpdate(J);
     }
   }
-  tpl->H = tpl->H.selfadjointView<Eigen::Lower>();
-  // Invertible with margin: the smallest eigenvalue above 1e-6 of the largest.
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(tpl->H,
-                                                                       Eigen::EigenvaluesOnly);
-  tpl->h_ok = es.eigenvalues()(0) > 1e-6 * es.eigenvalues()(5) && es.eigenvalues()(5) > 0;
+  H = H.selfadjointView<Eigen::Lower>();
+  return H;
+}
+
+// Invertible with margin: the smallest eigenvalue above 1e-6 of the largest.
+bool InvertibleWithMargin(const Eigen::Matrix<double, 6, 6>& H) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(H, Eigen::EigenvaluesOnly);
+  return es.eigenvalues()(0) > 1e-6 * es.eigenvalues()(5) && es.eigenvalues()(5) > 0;
+}
+
+// H about the template's feature point, and whether it is invertible.
+void ComputeHessian(FeatureTemplate* tpl) {
+  tpl->H = HessianOf(tpl->x0, 2 * tpl->half + 1, tpl->gx.data(), tpl->gy.data());
+  tpl->h_ok = InvertibleWithMargin(tpl->H);
 }
 
 }  // namespace
@@ -53,10 +64,11 @@ bool CentreOnMinimumVariance(FeatureTemplate* tpl, double max_shift_px, double m
 }
 
 bool MakeTemplate(const FloatPlane& image, const Eigen::Vector2d& f, int half,
-                  FeatureTemplate* tpl) {
+                  FeatureTemplate* tpl, bool clip) {
   const int cx = int(std::lround(f.x())), cy = int(std::lround(f.y()));
-  if (cx - half - 1 < 0 || cy - half - 1 < 0 || cx + half + 1 >= image.width ||
-      cy + half + 1 >= image.height) {
+  const bool fits = !(cx - half - 1 < 0 || cy - half - 1 < 0 || cx + half + 1 >= image.width ||
+                      cy + half + 1 >= image.height);
+  if (!fits && !(clip && cx >= 1 && cy >= 1 && cx <= image.width - 2 && cy <= image.height - 2)) {
     return false;
   }
   const int side = 2 * half + 1;
@@ -66,9 +78,19 @@ bool MakeTemplate(const FloatPlane& image, const Eigen::Vector2d& f, int half,
   tpl->value.resize(size_t(side * side));
   tpl->gx.resize(tpl->value.size());
   tpl->gy.resize(tpl->value.size());
+  tpl->valid.clear();
+  if (!fits) tpl->valid.assign(tpl->value.size(), 0);
+  tpl->n_valid = 0;
   size_t k = 0;
   for (int y = cy - half; y <= cy + half; ++y) {
     for (int x = cx - half; x <= cx + half; ++x, ++k) {
+      // Clipped: no central difference inside the image.
+      if (!fits && (x < 1 || y < 1 || x > image.width - 2 || y > image.height - 2)) {
+        tpl->value[k] = tpl->gx[k] = tpl->gy[k] = 0;
+        continue;
+      }
+      if (!fits) tpl->valid[k] = 1;
+      ++tpl->n_valid;
       tpl->value[k] = image.at(x, y);
       tpl->gx[k] = 0.5f * (image.at(x + 1, y) - image.at(x - 1, y));
       tpl->gy[k] = 0.5f * (image.at(x, y + 1) - image.at(x, y - 1));
@@ -89,6 +111,9 @@ struct AlignScratch {
   std::vector<float> sd;       // gx dx, gx dy, gy dx, gy dy (n each): J_i's affine part
   std::vector<int> idx;        // one row of samples: top-left tap offsets,
   std::vector<float> fu, fv;   // and fractions
+  // Clipped alignment: this call's mask w_i (1 / 0) and the gradients with
+  // the left-out pixels zeroed.
+  std::vector<float> w, gxm, gym;
 };
 
 AlignScratch& Scratch() {
@@ -123,7 +148,7 @@ void SingularValues2(const Eigen::Matrix2d& A, double* s_max, double* s_min) {
 
 AlignResult AlignTemplate(const FeatureTemplate& tpl, const FloatPlane& image,
                           const Eigen::Vector2d& p0, int max_iterations, double eps_px,
-                          const Eigen::Matrix2d& A0) {
+                          const Eigen::Matrix2d& A0, bool clip, double min_clip_fraction) {
   AlignResult res;
   res.p = p0;
   res.A = A0;
@@ -140,19 +165,77 @@ AlignResult AlignTemplate(const FeatureTemplate& tpl, const FloatPlane& image,
   float* const S = scratch.samples.data();
   float* const Tc = scratch.tc.data();
   const float* const T = tpl.value.data();
-  const float* const GX = tpl.gx.data();
-  const float* const GY = tpl.gy.data();
+  const float* GX = tpl.gx.data();
+  const float* GY = tpl.gy.data();
   // |d| bound of the template offsets (+1), the point moved by shift.
   const double ext =
       tpl.half + 1.0 + std::max(std::abs(tpl.shift.x()), std::abs(tpl.shift.y()));
-  auto sample = [&](const Eigen::Matrix2d& A, const Eigen::Vector2d& p) {
-    // The warped patch's bounding box must stay inside the bilinear domain.
+  // The warped patch's bounding box inside the bilinear domain.
+  auto box_inside = [&](const Eigen::Matrix2d& A, const Eigen::Vector2d& p) {
     const double rx = ext * (std::abs(A(0, 0)) + std::abs(A(0, 1)));
     const double ry = ext * (std::abs(A(1, 0)) + std::abs(A(1, 1)));
-    if (!(p.x() - rx >= 0 && p.y() - ry >= 0 && p.x() + rx < image.width - 1 &&
-          p.y() + ry < image.height - 1)) {
-      return false;
+    return p.x() - rx >= 0 && p.y() - ry >= 0 && p.x() + rx < image.width - 1 &&
+           p.y() + ry < image.height - 1;
+  };
+  // Clipped to the image (header comment): this call's mask W, the
+  // gradients zeroed outside it, H over the kept pixels.
+  const bool masked = !tpl.valid.empty() || (clip && !box_inside(A0, p0));
+  if (masked && !clip) return res;
+  const float* W = nullptr;
+  double nv = double(n);  // pixels in the sums
+  Eigen::Matrix<double, 6, 6> H = tpl.H;
+  if (masked) {
+    scratch.w.resize(size_t(n));
+    scratch.gxm.resize(size_t(n));
+    scratch.gym.resize(size_t(n));
+    float* const w = scratch.w.data();
+    // Kept: valid in the template and the start position at least 0.5 px
+    // inside [0, W-1) x [0, H-1).
+    const double lo = 0.5, hx = image.width - 1.5, hy = image.height - 1.5;
+    int kept = 0;
+    bool same = true;  // the template's own mask: its H applies
+    for (int y = 0, i = 0; y < side; ++y) {
+      for (int x = 0; x < side; ++x, ++i) {
+        const bool v = tpl.valid.empty() || tpl.valid[size_t(i)];
+        const Eigen::Vector2d q = p0 + A0 * (tpl.x0 + Eigen::Vector2d(x, y));
+        const bool in = v && q.x() >= lo && q.y() >= lo && q.x() <= hx && q.y() <= hy;
+        if (v && !in) same = false;
+        w[i] = in ? 1.0f : 0.0f;
+        scratch.gxm[size_t(i)] = in ? tpl.gx[size_t(i)] : 0.0f;
+        scratch.gym[size_t(i)] = in ? tpl.gy[size_t(i)] : 0.0f;
+        kept += in;
+      }
     }
+    if (kept < min_clip_fraction * n || kept < 16) return res;
+    W = w;
+    nv = double(kept);
+    GX = scratch.gxm.data();
+    GY = scratch.gym.data();
+    if (!same) {
+      H = HessianOf(tpl.x0, side, GX, GY);
+      if (!InvertibleWithMargin(H)) return res;
+    }
+  }
+  auto sample = [&](const Eigen::Matrix2d& A, const Eigen::Vector2d& p) {
+    if (masked) {
+      // Per pixel, the position clamped into the bilinear domain; the
+      // left-out pixels read 0.
+      const double xmax = image.width - 1 - 1e-3, ymax = image.height - 1 - 1e-3;
+      for (int y = 0, i = 0; y < side; ++y) {
+        for (int x = 0; x < side; ++x, ++i) {
+          if (W[i] == 0) {
+            S[i] = 0;
+            continue;
+          }
+          const Eigen::Vector2d q = p + A * (tpl.x0 + Eigen::Vector2d(x, y));
+          S[i] = Bilinear(image, std::clamp(q.x(), 0.0, xmax), std::clamp(q.y(), 0.0, ymax));
+        }
+      }
+      return true;
+    }
+    if (!box_inside(A, p)) return false;
+    const double rx = ext * (std::abs(A(0, 0)) + std::abs(A(0, 1)));
+    const double ry = ext * (std::abs(A(1, 0)) + std::abs(A(1, 1)));
     // Positions relative to the integer corner of that box (coordinates >
     // 0: truncation is floor; float keeps them to ~1e-5 px).
     const int ox = int(p.x() - rx), oy = int(p.y() - ry);
@@ -185,15 +268,22 @@ AlignResult AlignTemplate(const FeatureTemplate& tpl, const FloatPlane& image,
     return true;
   };
   if (!sample(res.A, res.p)) return res;
-  const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(tpl.H);
-  // The template centred on its mean (constant over the iterations); the
-  // gain fit on centred values keeps float sums exact enough.
-  const double mt = Sum8(n, [&](int i) { return T[i]; }) / double(n);
+  const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(H);
+  // The template centred on its mean over the kept pixels (constant over
+  // the iterations; zero on the left-out ones); the gain fit on centred
+  // values keeps float sums exact enough.
+  const double mt =
+      (W ? Sum8(n, [&](int i) { return W[i] * T[i]; }) : Sum8(n, [&](int i) { return T[i]; })) /
+      nv;
   for (int i = 0; i < n; ++i) Tc[i] = float(T[i] - mt);
+  if (W) {
+    for (int i = 0; i < n; ++i) Tc[i] *= W[i];
+  }
   const double vt = Sum8(n, [&](int i) { return Tc[i] * Tc[i]; });
   double a = 1, b = 0, mi = 0, cov = 0;
   auto fit_gain = [&]() {
-    mi = Sum8(n, [&](int i) { return S[i]; }) / double(n);
+    // The left-out samples are 0: the plain sum is the kept pixels' sum.
+    mi = Sum8(n, [&](int i) { return S[i]; }) / nv;
     const float m = float(mi);
     cov = Sum8(n, [&](int i) { return Tc[i] * (S[i] - m); });
     a = vt > 1e-12 ? cov / vt : 1.0;
@@ -201,7 +291,7 @@ AlignResult AlignTemplate(const FeatureTemplate& tpl, const FloatPlane& image,
     return std::abs(a) > 1e-6;
   };
   // The steepest-descent images J_i = [gx dx, gx dy, gy dx, gy dy, gx, gy]_i
-  // (constant: inverse compositional).
+  // (constant: inverse compositional; zero on the left-out pixels).
   scratch.sd.resize(4 * size_t(n));
   float* const sd = scratch.sd.data();
   for (int y = 0, i = 0; y < side; ++y) {
@@ -246,12 +336,13 @@ AlignResult AlignTemplate(const FeatureTemplate& tpl, const FloatPlane& image,
     if (move < eps_px) break;
   }
   fit_gain();
-  // Zero-mean normalised correlation at the final warp.
+  // Zero-mean normalised correlation at the final warp (kept pixels).
   const float m = float(mi);
-  const double vi = Sum8(n, [&](int i) { return (S[i] - m) * (S[i] - m); });
+  const double vi = W ? Sum8(n, [&](int i) { return W[i] * (S[i] - m) * (S[i] - m); })
+                      : Sum8(n, [&](int i) { return (S[i] - m) * (S[i] - m); });
   res.ncc = (vt > 0 && vi > 0) ? cov / std::sqrt(vt * vi) : 0.0;
-  res.template_var = vt / double(n);
-  res.sample_var = vi / double(n);
+  res.template_var = vt / nv;
+  res.sample_var = vi / nv;
   res.gain = a;
   res.bias = b;
   res.ok = true;

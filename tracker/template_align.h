@@ -20,9 +20,21 @@
 // (walking in, focus breathing, perspective), so the feature point itself,
 // W(0) = p, is what is tracked: no bias from a deformed patch. Units: pixels;
 // intensities any.
+//
+// Near the image edge (MakeTemplate with clip, AlignTemplate with clip) the
+// template is clipped to the image by a mask w_i in {0, 1}: the sums above
+// (H, the gain fit, the residual's gradient, the correlation) run over the
+// pixels with w_i = 1 only, i.e. J_i = 0 where w_i = 0. w_i = 0 where the
+// reference pixel has no central difference inside the image (x_i outside
+// [1, W-2] x [1, H-2]) and, per alignment, where the pixel's warped position
+// at the start, p0 + A0 d_i, lies within 0.5 px of the bilinear domain's
+// edge ([0, W-1) x [0, H-1)); H is then recomputed over the remaining
+// pixels. During the iterations a kept pixel's sample position is clamped
+// into the domain (it moves by the step, << 1 px once KLT has started it).
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <vector>
 
 namespace pt::tracker {
@@ -53,12 +65,19 @@ struct FeatureTemplate {
   // The feature point's offset from where MakeTemplate put it (the centre of
   // the pixel block up to rounding): CentreOnMinimumVariance; zero otherwise.
   Eigen::Vector2d shift = Eigen::Vector2d::Zero();
+  // Clipped to the image (header comment): valid[i] = w_i; empty when every
+  // pixel lies inside (the unclipped template). The clipped pixels carry
+  // value 0 and gradients 0 (so H sums over the valid ones only).
+  std::vector<uint8_t> valid;
+  int n_valid = 0;  // pixels with w_i = 1
 };
 
 // Takes the template around f (sub-pixel) from image; false if it does not
-// fit inside the image with a 1-pixel margin.
+// fit inside the image with a 1-pixel margin. With clip, a template that does
+// not fit is clipped to the image instead (header comment); false then only
+// when f's own pixel lies outside [1, W-2] x [1, H-2].
 bool MakeTemplate(const FloatPlane& image, const Eigen::Vector2d& f, int half,
-                  FeatureTemplate* tpl);
+                  FeatureTemplate* tpl, bool clip = false);
 
 // Moves the template's feature point f (the centre of the affine warp: the
 // point that is tracked) to the point of the patch whose aligned position
@@ -93,9 +112,14 @@ struct AlignResult {
 // Gauss-Newton from (A0, p0), at most max_iterations, stops when the step
 // moves no template pixel by more than eps_px. ok = false when the patch
 // leaves the image, the system is singular or A degenerates (singular values
-// outside [0.5, 2]).
+// outside [0.5, 2]). clip: pixels whose warped start position lies outside
+// the image are left out instead (header comment; needed for a clipped
+// template, whose clipped pixels are always left out); at least
+// min_clip_fraction of the template's pixels must remain (and H stay
+// invertible), else not ok.
 AlignResult AlignTemplate(const FeatureTemplate& tpl, const FloatPlane& image,
                           const Eigen::Vector2d& p0, int max_iterations = 10, double eps_px = 1e-3,
-                          const Eigen::Matrix2d& A0 = Eigen::Matrix2d::Identity());
+                          const Eigen::Matrix2d& A0 = Eigen::Matrix2d::Identity(),
+                          bool clip = false, double min_clip_fraction = 0.25);
 
 }  // namespace pt::tracker

@@ -89,6 +89,11 @@ struct TrackOptions {
   // detection margin: border_px + template_half_min + 2).
   int template_half = 10;
   int template_half_min = 7;
+  // Near the edge the template is clipped to the image instead of shrunk
+  // (template_align.h: the pixels outside left out of the alignment's sums):
+  // a feature is then detected and followed up to border_px + 1 px from the
+  // edge (template_half_min unused), as stock KLT follows its corners.
+  bool clip_templates = false;
   // Each new template's feature point moves (by at most centre_max_shift_px
   // per axis) to the point of its patch whose aligned position varies least
   // under noise, when that divides the predicted variance by at least

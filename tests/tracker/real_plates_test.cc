@@ -217,6 +217,10 @@ TrackOptions EurocOptions() {
   o.devignette = false;
   o.min_distance_px = 8;  // KLT's corner spacing
   o.target_features = 1000;
+  // KLT follows its corners up to the image edge: the template clipped to the
+  // image there, features ended only 1 px from the edge.
+  o.clip_templates = true;
+  o.border_px = 0;
   return o;
 }
 
