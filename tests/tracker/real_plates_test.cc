@@ -282,22 +282,40 @@ TEST(RealPlates, EurocStaticAgainstStockKlt) {
       wide_klt.push_back(klt.full.at(p.klt));
     }
   }
-  // KLT's corners where our detection may look (border_px +
-  // template_half_min + 2 from the edge: the smallest reference template
-  // must fit around the feature).
-  const double margin = opt.border_px + opt.template_half_min + 2;
-  size_t klt_inside = 0;
-  for (const auto& [i, y] : klt.full) {
-    if (y[0].x() >= margin && y[0].y() >= margin && y[0].x() <= 752 - 1 - margin &&
-        y[0].y() <= 480 - 1 - margin) {
-      ++klt_inside;
-    }
-  }
+  // Near the edge: tracks that start within kNearEdgePx of the image edge
+  // (where the former 15 x 15 minimum template with border_px 8 could not
+  // be: 8 + 7 + 2), their jitter the RMS of their residuals about the affine
+  // motions fitted to all full-length tracks (AffineJitter's per-track mean
+  // squares), for ours and for KLT's corners there.
+  const double kNearEdgePx = 17;
+  auto near_edge = [&](const Eigen::Vector2d& y) {
+    return !(y.x() >= kNearEdgePx && y.y() >= kNearEdgePx && y.x() <= 752 - 1 - kNearEdgePx &&
+             y.y() <= 480 - 1 - kNearEdgePx);
+  };
   std::vector<double> ms_ours, ms_klt;
   const double j_ours = AffineJitter(Values(full), &ms_ours);
   const double j_klt = AffineJitter(Values(klt.full), &ms_klt);
   const double se_ours = JitterStandardError(ms_ours, j_ours);
   const double se_klt = JitterStandardError(ms_klt, j_klt);
+  // RMS over the near-edge (edge true) or the other tracks.
+  auto part = [&](const FullTracks& f, const std::vector<double>& ms, bool edge, size_t* count) {
+    double sum = 0;
+    size_t k = 0, c = 0;
+    for (const auto& [id, x] : f) {
+      if (near_edge(x[0]) == edge) {
+        sum += ms[k];
+        ++c;
+      }
+      ++k;
+    }
+    *count = c;
+    return c ? std::sqrt(sum / double(c)) : 0.0;
+  };
+  size_t n_edge_ours = 0, n_edge_klt = 0, n_in_ours = 0, n_in_klt = 0;
+  const double je_ours = part(full, ms_ours, true, &n_edge_ours);
+  const double je_klt = part(klt.full, ms_klt, true, &n_edge_klt);
+  const double ji_ours = part(full, ms_ours, false, &n_in_ours);
+  const double ji_klt = part(klt.full, ms_klt, false, &n_in_klt);
   const double jw_ours = AffineJitter(wide_ours), jw_klt = AffineJitter(wide_klt);
   const double j_unc = AffineJitter(Values(full_unc));
   const double jc_ours = AffineJitter(common_ours), jc_klt = AffineJitter(common_klt);
@@ -314,9 +332,12 @@ TEST(RealPlates, EurocStaticAgainstStockKlt) {
       "ours, measured ncc (noise_corrected_ncc off): %lld tracks, %d detected in frame 0, "
       "ended appearance %d; %zu full-length, jitter %.4f px\n",
       u.tracks, uncorrected->frames.front().detected, u.ended.appearance, full_unc.size(), j_unc);
-  std::printf("stock KLT: %zu corners (%zu at least %.0f px from the edge), %zu full-length, "
-              "jitter %.4f px\n",
-              klt.corners, klt_inside, margin, klt.full.size(), j_klt);
+  std::printf("stock KLT: %zu corners, %zu full-length, jitter %.4f px\n", klt.corners,
+              klt.full.size(), j_klt);
+  std::printf(
+      "within %.0f px of the edge: ours %zu full-length, jitter %.4f px; KLT %zu, %.4f px; "
+      "elsewhere: ours %zu, %.4f px; KLT %zu, %.4f px\n",
+      kNearEdgePx, n_edge_ours, je_ours, n_edge_klt, je_klt, n_in_ours, ji_ours, n_in_klt, ji_klt);
   std::printf("jitter standard error (tracks as units): ours %.4f px, KLT %.4f px\n", se_ours,
               se_klt);
   std::printf("same corners (%zu, within 1.5 px): jitter ours %.4f px, KLT %.4f px\n",
@@ -329,17 +350,15 @@ TEST(RealPlates, EurocStaticAgainstStockKlt) {
   // appearance test), and those found in the first frame live to the last.
   EXPECT_LE(s.ended.appearance, s.tracks / 50);
   EXPECT_GE(double(full.size()), 0.99 * ours->frames.front().detected);
-  // Issue 13's targets against stock KLT (docs/tracker.md "Real plates").
-  // Residual jitter of all full-length tracks no worse than KLT's: asserted
-  // as stated, no allowance (the standard errors printed above: the
-  // difference is within them, see the docs). Full-length tracks: KLT's
-  // corners within the detection margin of the edge cannot be ours (no
-  // template fits there), so asserted on the rest -- 1% for the corners
-  // cornerSubPix or the move to the minimum-variance point takes out of the
-  // margin; the full target (all of KLT's corners) and the jitter on the
-  // same corners are printed: not met.
+  // Issue 13's targets against stock KLT (docs/tracker.md "Real plates"),
+  // asserted as stated, no allowance: residual jitter of all full-length
+  // tracks no worse than KLT's (the standard errors printed above: the
+  // difference is within them, see the docs), and at least as many
+  // full-length tracks as KLT has strong corners (near the edge with the
+  // template clipped to the image). The jitter on the same corners is
+  // printed (not met).
   EXPECT_LE(j_ours, j_klt);
-  EXPECT_GE(double(full.size()), 0.99 * double(klt_inside));
+  EXPECT_GE(full.size(), klt.corners);
   std::printf(
       "targets: full-length tracks %zu (KLT corners %zu: %s), jitter %.4f vs %.4f (%s), on the "
       "same corners %.4f vs %.4f (%s)\n",
