@@ -4,6 +4,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace pt::tracker {
 
@@ -50,11 +51,35 @@ bool CentreOnMinimumVariance(FeatureTemplate* tpl, double max_shift_px, double m
       tpl->H.ldlt().solve(Eigen::Matrix<double, 6, 6>::Identity());
   const Eigen::Matrix2d Q = S.block<2, 2>(0, 0) + S.block<2, 2>(2, 2);
   const Eigen::Vector2d v = S.block<2, 1>(0, 4) + S.block<2, 1>(2, 5);
+  const double v0 = S(4, 4) + S(5, 5);  // at f
+  // Predicted variance at offset c (over s^2).
+  auto var_at = [&](const Eigen::Vector2d& c) { return v0 + c.dot(Q * c) + 2 * c.dot(v); };
+  const double L = max_shift_px;
   Eigen::Vector2d c = -Q.ldlt().solve(v);
   if (!c.allFinite()) return false;
-  c = c.cwiseMax(-max_shift_px).cwiseMin(max_shift_px);
-  const double v0 = S(4, 4) + S(5, 5);  // at f
-  const double vc = v0 + c.dot(Q * c) + 2 * c.dot(v);
+  if (std::abs(c.x()) > L || std::abs(c.y()) > L) {
+    // The minimum over the box |c_x|, |c_y| <= L (var_at is convex: on the
+    // box's boundary when the free minimum lies outside). On the edge c_a =
+    // +-L the minimum over the other coordinate b is
+    //   c_b = -(Q_ab c_a + v_b) / Q_bb, clamped to [-L, L];
+    // the best of the four edges. (Clamping c* axis by axis is not this
+    // minimum when Q has an off-diagonal term.)
+    double best = std::numeric_limits<double>::infinity();
+    for (int a = 0; a < 2; ++a) {
+      const int b = 1 - a;
+      for (double ca : {-L, L}) {
+        Eigen::Vector2d e;
+        e(a) = ca;
+        e(b) = Q(b, b) > 0 ? std::clamp(-(Q(a, b) * ca + v(b)) / Q(b, b), -L, L) : 0.0;
+        const double ve = var_at(e);
+        if (ve < best) {
+          best = ve;
+          c = e;
+        }
+      }
+    }
+  }
+  const double vc = var_at(c);
   if (!(vc > 0 && v0 >= min_gain * vc)) return false;
   tpl->f += c;
   tpl->x0 -= c;

@@ -214,5 +214,118 @@ TEST(TemplateAlign, RecoversShiftGainBias) {
   EXPECT_FALSE(MakeTemplate(ref_plane, Eigen::Vector2d(3, 30), 7, &tpl));
 }
 
+
+// The minimum-variance point under the shift limit: the predicted variance
+// c^T Q c + 2 c^T v + v0 (Q, v from H^-1, template_align.h) at the point
+// CentreOnMinimumVariance picks is the least over the box |c_x|, |c_y| <= L
+// (checked against a 0.01 px grid search), also when the free minimum lies
+// outside the box and Q is not diagonal (where clamping axis by axis is not
+// the minimum).
+TEST(TemplateAlign, MinimumVariancePointInsideTheShiftBox) {
+  const int w = 80, h = 60;
+  // Texture in an oblique strip to one side of the feature (rotated 37
+  // degrees): the free minimum is far from f and Q is not diagonal.
+  std::vector<float> im(size_t(w * h), 50.0f);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const double u = 0.8 * (x - 40) + 0.6 * (y - 30), v = -0.6 * (x - 40) + 0.8 * (y - 30);
+      if (u > 1 && u < 7 && v > -2) {
+        im[size_t(y * w + x)] = float(50 + 40 * std::sin(0.9 * u) * std::cos(0.7 * v) + 30);
+      }
+    }
+  }
+  const FloatPlane plane{w, h, im.data()};
+  int constrained = 0, clamping_worse = 0;
+  for (double L : {0.5, 1.0, 2.0, 3.0}) {
+    FeatureTemplate tpl;
+    ASSERT_TRUE(MakeTemplate(plane, Eigen::Vector2d(40.2, 29.7), 10, &tpl));
+    const Eigen::Matrix<double, 6, 6> S = tpl.H.inverse();
+    const Eigen::Matrix2d Q = S.block<2, 2>(0, 0) + S.block<2, 2>(2, 2);
+    const Eigen::Vector2d v = S.block<2, 1>(0, 4) + S.block<2, 1>(2, 5);
+    const double v0 = S(4, 4) + S(5, 5);
+    auto var_at = [&](const Eigen::Vector2d& c) { return v0 + c.dot(Q * c) + 2 * c.dot(v); };
+    const Eigen::Vector2d free = -Q.inverse() * v;
+    if (free.cwiseAbs().maxCoeff() > L) ++constrained;
+    double best = 1e300;
+    for (double cx = -L; cx <= L + 1e-9; cx += 0.01) {
+      for (double cy = -L; cy <= L + 1e-9; cy += 0.01) {
+        best = std::min(best, var_at(Eigen::Vector2d(cx, cy)));
+      }
+    }
+    ASSERT_TRUE(CentreOnMinimumVariance(&tpl, L, 1.0)) << L;
+    const Eigen::Vector2d c = tpl.shift;
+    EXPECT_LE(c.cwiseAbs().maxCoeff(), L + 1e-12);
+    // The grid's spacing bounds how far the grid's best can be above the
+    // true minimum; ours must not be above the grid's best.
+    EXPECT_LE(var_at(c), best * (1 + 1e-9)) << L;
+    // Axis-by-axis clamping of the free minimum, for comparison.
+    const Eigen::Vector2d clamped = free.cwiseMax(-L).cwiseMin(L);
+    EXPECT_LE(var_at(c), var_at(clamped) + 1e-15) << L;
+    std::printf("L %.1f: free minimum (%.2f, %.2f), chosen (%.2f, %.2f) variance %.4g, clamped "
+                "%.4g, grid %.4g\n", L, free.x(), free.y(), c.x(), c.y(), var_at(c),
+                var_at(clamped), best);
+    if (var_at(clamped) > best * (1 + 1e-3)) ++clamping_worse;
+  }
+  EXPECT_GE(constrained, 2);  // the box is active in the cases checked
+  EXPECT_GE(clamping_worse, 1);  // and clamping would not have found its minimum
+}
+
+// Near the image edge a template clipped to the image (the pixels without a
+// central difference inside the image left out) still recovers the shift,
+// gain and bias; unclipped it does not fit there.
+TEST(TemplateAlign, ClippedTemplateAtTheEdge) {
+  const int w = 80, h = 60;
+  const std::vector<float> ref = SmoothImage(w, h, 0, 0, 1, 0);
+  const FloatPlane ref_plane{w, h, ref.data()};
+  for (const Eigen::Vector2d& f :
+       {Eigen::Vector2d(2.3, 30.4), Eigen::Vector2d(40.6, 1.2), Eigen::Vector2d(77.4, 57.6)}) {
+    FeatureTemplate tpl;
+    EXPECT_FALSE(MakeTemplate(ref_plane, f, 10, &tpl));
+    ASSERT_TRUE(MakeTemplate(ref_plane, f, 10, &tpl, true));
+    ASSERT_FALSE(tpl.valid.empty());
+    EXPECT_LT(tpl.n_valid, 21 * 21);
+    EXPECT_GT(tpl.n_valid, 21 * 4);
+    ASSERT_TRUE(tpl.h_ok);
+    // Integer shifts (toward and away from the edge; pixels that leave the
+    // image left out per call): no interpolation, so position, gain and bias
+    // are exact up to the float samples and the convergence; then
+    // sub-pixel shifts, within the bilinear interpolation error.
+    for (const Eigen::Vector2d& t : {Eigen::Vector2d(1, -1), Eigen::Vector2d(-1, 1),
+                                     Eigen::Vector2d(0.35, -0.25), Eigen::Vector2d(-0.3, 0.4)}) {
+      const bool integer = t.x() == std::round(t.x()) && t.y() == std::round(t.y());
+      const std::vector<float> cur = SmoothImage(w, h, t.x(), t.y(), 1.2, -8);
+      const FloatPlane cur_plane{w, h, cur.data()};
+      // Not clipped per call: the warped box leaves the image.
+      EXPECT_FALSE(AlignTemplate(tpl, cur_plane, f + t, 20, 1e-4, Eigen::Matrix2d::Identity(),
+                                 false)
+                       .ok);
+      const AlignResult a = AlignTemplate(tpl, cur_plane, f + t + Eigen::Vector2d(0.3, -0.2), 300,
+                                          1e-5, Eigen::Matrix2d::Identity(), true);
+      ASSERT_TRUE(a.ok) << f.transpose() << " " << t.transpose();
+      std::printf("clipped at (%.1f, %.1f), %d of 441 pixels, shift (%.2f, %.2f): error %.4f px, "
+                  "gain %.4f, %d iterations, ncc %.6f\n", f.x(), f.y(), tpl.n_valid, t.x(), t.y(), (a.p - (f + t)).norm(),
+                  a.gain, a.iterations, a.ncc);
+      if (integer) {
+        EXPECT_NEAR((a.p - (f + t)).norm(), 0.0, 1e-3) << f.transpose();
+        EXPECT_NEAR(a.gain, 1.2, 1e-3);
+        EXPECT_NEAR(a.bias, -8.0, 0.1);
+        EXPECT_GT(a.ncc, 0.99999);
+      } else {
+        // The interpolation error (0.02 px on the full template above) is
+        // averaged over fewer pixels, and at the corner (132 pixels of a
+        // nearly planar signal) the affine terms, gain and bias are weakly
+        // separated (120-140 iterations): measured 0.025-0.030 px at the
+        // edges, 0.056 px at the corner.
+        EXPECT_NEAR((a.p - (f + t)).norm(), 0.0, tpl.n_valid > 200 ? 0.035 : 0.07)
+            << f.transpose();
+        EXPECT_GT(a.ncc, 0.99);
+      }
+    }
+  }
+  // The point's own pixel outside [1, W-2]: no template.
+  FeatureTemplate tpl;
+  EXPECT_FALSE(MakeTemplate(ref_plane, Eigen::Vector2d(0.3, 30), 10, &tpl, true));
+}
+
 }  // namespace
 }  // namespace pt::tracker
