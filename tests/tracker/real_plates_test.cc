@@ -12,23 +12,25 @@
 //     criteria COUNT | EPS 30 / 0.01), frame to frame; a corner lives while
 //     its status is 1.
 // Ours: TrackOptions defaults except the corner spacing of the KLT run
-// (min_distance_px 8) and the features wanted (1000, KLT's maxCorners).
+// (min_distance_px 8), the features wanted (1000, KLT's maxCorners), and,
+// since KLT follows its corners up to the image edge, the reference template
+// clipped to the image there (clip_templates) with border_px 0 (a feature
+// ends 1 px from the edge).
 // Figures: full-length (40-frame) tracks; residual jitter = RMS per axis of
 // the full-length tracks' positions about x_{t,k} = A_k m_t + b_k (a
 // per-frame affine motion (A_k, b_k) fitted to all of them, m_t the track's
-// position in a common frame; alternated to convergence), also on the
-// corners both trackers start from (within 1.5 px in frame 0: ours are
-// refined by cornerSubPix; and one-to-one within 1.5 px + the largest move
-// of our feature point to its patch's minimum-variance point).
+// position in a common frame; alternated to convergence), also split into
+// the tracks that start within 17 px of the edge and the others (the RMS of
+// each group's residuals about the same fit), and on the corners both
+// trackers start from (within 1.5 px in frame 0: ours are refined by
+// cornerSubPix; and one-to-one within 1.5 px + the largest move of our
+// feature point to its patch's minimum-variance point).
 // Asserted: the appearance test ends at most 2% of the tracks, and 99% of
 // the features found in the first frame reach the last (the plate does not
-// change). Issue 13's targets: residual jitter of all full-length tracks no
-// worse than KLT's (asserted); at least as many full-length tracks as KLT
-// has strong corners -- asserted on KLT's corners outside our detection
-// margin (border_px + template_half_min + 2 px from the edge, where the
-// smallest reference template fits), printed with its verdict for all of
-// them (not met: 21 of the 362 lie in the margin); the jitter on the same
-// corners, printed (not met). docs/tracker.md "Real plates".
+// change). Issue 13's targets, asserted as stated: residual jitter of all
+// full-length tracks no worse than KLT's, and at least as many full-length
+// tracks as KLT has strong corners; the jitter on the same corners is
+// printed (not met). docs/tracker.md "Real plates".
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
