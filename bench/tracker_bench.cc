@@ -89,6 +89,9 @@ void BM_TrackSequence1080p(benchmark::State& state) {
     // the detected corner tracked (for the before / after comparison).
     opt.template_half = 7;
     opt.centre_min_variance = false;
+  } else if (state.range(1) == 2) {
+    // The defaults with the template clipped to the image near the edge.
+    opt.clip_templates = true;
   }
   long long frames = 0, obs = 0;
   const double cpu0 = ProcessCpuSeconds();
@@ -113,12 +116,14 @@ void BM_TrackSequence1080p(benchmark::State& state) {
   state.counters["cpu_ms_per_frame"] = 1e3 * (ProcessCpuSeconds() - cpu0) / double(frames);
 }
 // Args: gyro prediction (1 on, 0 off), template (1 the defaults: 21 x 21 with
-// the minimum-variance point; 0 the former 15 x 15 at the corner).
+// the minimum-variance point; 0 the former 15 x 15 at the corner; 2 the
+// defaults with clip_templates).
 BENCHMARK(BM_TrackSequence1080p)
     ->Args({1, 1})
     ->Args({0, 1})
     ->Args({1, 0})
     ->Args({0, 0})
+    ->Args({1, 2})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
