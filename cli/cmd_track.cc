@@ -21,6 +21,7 @@ struct TrackArgs {
   bool no_verify = false;
   bool no_devignette = false;
   bool no_noise_correction = false;
+  bool to_edge = false;
   int features = 0;
   int min_length = 3;
   std::string frame_stats;
@@ -65,6 +66,12 @@ void Setup(CLI::App& app) {
                 "end a feature on its measured template correlation (below 0.85) instead of "
                 "the one corrected for each frame's estimated sensor noise (docs/tracker.md "
                 "\"Real plates\")");
+  cmd->add_flag("--track-to-edge", args->to_edge,
+                "follow features up to 1 px from the image edge (as stock KLT does): near the "
+                "edge the 21 x 21 reference template is clipped to the image, not shrunk "
+                "(default: features end 8 px from the edge, detection 17 px in); on the real "
+                "EuRoC plate 363 full-length tracks instead of 339, the near-edge ones at 0.046 px "
+                "jitter (docs/tracker.md)");
   cmd->add_option("--features", args->features, "live features wanted per frame (default 600)")
       ->check(CLI::Range(1, 100000));
   cmd->add_option("--min-length", args->min_length,
@@ -104,6 +111,10 @@ void Setup(CLI::App& app) {
     opt.verify = !args->no_verify;
     opt.devignette = !args->no_devignette;
     opt.noise_corrected_ncc = !args->no_noise_correction;
+    if (args->to_edge) {
+      opt.clip_templates = true;
+      opt.border_px = 0;
+    }
     opt.td_s = args->td_ms * 1e-3;
     if (args->features > 0) opt.target_features = args->features;
     opt.min_track_length = args->min_length;

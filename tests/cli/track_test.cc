@@ -3,6 +3,7 @@
 // --mask, --second-pass, and errors.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -147,6 +148,34 @@ TEST(CliTrack, SecondPass) {
   const RunResult h = Pupiltrack("track --help");
   EXPECT_NE(h.output.find("--second-pass"), std::string::npos) << h.output;
   EXPECT_NE(h.output.find("%04d"), std::string::npos) << h.output;
+}
+
+// --track-to-edge: features are detected and followed up to 1 px from the
+// image edge (templates clipped to the image); without it none lies within
+// 8 px (border_px) of the edge.
+TEST(CliTrack, TrackToEdge) {
+  auto near_edge = [](const fs::path& csv) {
+    std::ifstream in(csv);
+    std::string line;
+    std::getline(in, line);
+    int n = 0, rows = 0;
+    while (std::getline(in, line)) {
+      long long f = 0, t = 0;
+      double u = 0, v = 0;
+      if (std::sscanf(line.c_str(), "%lld,%lld,%lf,%lf", &f, &t, &u, &v) != 4) continue;
+      ++rows;
+      if (u < 8 || v < 8 || u > 1920 - 9 || v > 1080 - 9) ++n;
+    }
+    EXPECT_GT(rows, 100) << csv;
+    return n;
+  };
+  const fs::path a = Shot() / "edge_default.csv", b = Shot() / "edge_clipped.csv";
+  RunResult r = Pupiltrack("track " + Shot().string() + " -q --min-length 1 -o " + a.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = Pupiltrack("track " + Shot().string() + " -q --min-length 1 --track-to-edge -o " + b.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(near_edge(a), 0);
+  EXPECT_GT(near_edge(b), 0);
 }
 
 }  // namespace
