@@ -9,7 +9,6 @@
 #include <nlohmann/json.hpp>
 #include <unordered_map>
 
-#include "core/csv.h"
 
 namespace pt::eval {
 
@@ -170,26 +169,6 @@ EvalResult ScoreTrajectory(const std::vector<CameraRow>& estimate,
   return r;
 }
 
-Result<std::vector<TrackRow>> ReadTrackRows(const std::string& path) {
-  using R = Result<std::vector<TrackRow>>;
-  auto table = CsvTable::Read(path, {"frame", "track", "u", "v"});
-  if (!table.ok()) return R::Fail(table.error());
-  std::vector<TrackRow> rows;
-  rows.reserve(table->rows());
-  for (size_t i = 0; i < table->rows(); ++i) {
-    auto f = table->GetInt(i, "frame");
-    if (!f.ok()) return R::Fail(f.error());
-    auto t = table->GetInt(i, "track");
-    if (!t.ok()) return R::Fail(t.error());
-    auto u = table->GetDouble(i, "u");
-    if (!u.ok()) return R::Fail(u.error());
-    auto v = table->GetDouble(i, "v");
-    if (!v.ok()) return R::Fail(v.error());
-    rows.push_back({*f, *t, Eigen::Vector2d(*u, *v)});
-  }
-  return rows;
-}
-
 TrackAccuracy ScoreTracks(const std::vector<TrackRow>& tracks, const std::vector<TrackRow>& clean,
                           double associate_px) {
   TrackAccuracy acc;
@@ -324,10 +303,10 @@ Result<EvalResult> EvaluateSolve(const std::string& shot_dir, const std::string&
   }
 
   if (!options.tracks_path.empty()) {
-    auto tracks = ReadTrackRows(options.tracks_path);
+    auto tracks = ReadTracksCsv(options.tracks_path);
     if (!tracks.ok()) return R::Fail(tracks.error());
     const std::string clean_path = (fs::path(shot_dir) / "truth" / "tracks_clean.csv").string();
-    auto clean = ReadTrackRows(clean_path);
+    auto clean = ReadTracksCsv(clean_path);
     if (!clean.ok()) return R::Fail(clean.error());
     r.tracks = ScoreTracks(*tracks, *clean, options.associate_px);
   }

@@ -44,6 +44,7 @@
 #include <vector>
 
 #include "core/result.h"
+#include "core/tracks_csv.h"
 #include "solver/align.h"
 
 namespace pt::eval {
@@ -123,15 +124,16 @@ EvalResult ScoreTrajectory(const std::vector<CameraRow>& estimate,
                            const std::vector<CameraRow>& truth, bool vision_only,
                            double min_spread_m = 0.05);
 
-// Track accuracy of tracks.csv rows against tracks_clean.csv rows.
-struct TrackRow {
-  long long frame = 0;
-  long long track = 0;
-  Eigen::Vector2d uv = Eigen::Vector2d::Zero();
-};
+// Track accuracy of tracks.csv rows against tracks_clean.csv rows (both
+// read by core/tracks_csv.h).
+using ::pt::TrackRow;
 TrackAccuracy ScoreTracks(const std::vector<TrackRow>& tracks, const std::vector<TrackRow>& clean,
                           double associate_px);
-Result<std::vector<TrackRow>> ReadTrackRows(const std::string& path);
+// pt::ReadTracksCsv under the name eval's callers know (the one reader of
+// the format is core/tracks_csv.h).
+inline Result<std::vector<TrackRow>> ReadTrackRows(const std::string& path) {
+  return ReadTracksCsv(path);
+}
 
 // The JSON of eval.json (docs/eval.md) and a short text summary.
 std::string EvalJson(const EvalResult& r);

@@ -21,8 +21,8 @@
 #include <string>
 #include <vector>
 
+#include "core/camera_csv.h"
 #include "core/result.h"
-#include "solver/align.h"
 
 namespace pt {
 

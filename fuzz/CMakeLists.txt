@@ -14,10 +14,9 @@
 # every corpus file once (scripts/sanitize.sh turns this on under ASan + UBSan).
 set(PUPILTRACK_FUZZ_SECONDS 10 CACHE STRING "seconds of fuzzing per harness in ctest")
 
-# The solver's two file readers (tracks.csv via LoadSolverInput, camera.csv),
-# compiled here from their sources: the fuzz build needs no Ceres code.
-add_library(pt_fuzz_solver_readers STATIC
-  ${PROJECT_SOURCE_DIR}/solver/shot_input.cc ${PROJECT_SOURCE_DIR}/solver/align.cc)
+# The solver's shot reader (LoadSolverInput: tracks.csv as the solve reads
+# it), compiled here from its source: the fuzz build needs no Ceres code.
+add_library(pt_fuzz_solver_readers STATIC ${PROJECT_SOURCE_DIR}/solver/shot_input.cc)
 target_include_directories(pt_fuzz_solver_readers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pt_fuzz_solver_readers PUBLIC pt_core pt_lie pt_imu pt_lensmodel)
 
@@ -63,7 +62,7 @@ pt_fuzz_target(lens_shading LIBS pt_lensmodel)
 pt_fuzz_target(shot_json LIBS pt_core)
 pt_fuzz_target(frames_csv LIBS pt_lensmodel)
 pt_fuzz_target(tracks_csv LIBS pt_fuzz_solver_readers)
-pt_fuzz_target(camera_csv LIBS pt_fuzz_solver_readers)
+pt_fuzz_target(camera_csv LIBS pt_core)
 pt_fuzz_target(imu_csv LIBS pt_imu)
 pt_fuzz_target(image LIBS pt_imageio)
 if(PUPILTRACK_FUZZ)

@@ -1,9 +1,9 @@
-// camera.csv (a solve's output, truth/camera.csv): ReadCameraCsv (solver/align.cc).
+// camera.csv (a solve's output, truth/camera.csv): ReadCameraCsv (core/camera_csv.h).
 #include <cstddef>
 #include <cstdint>
 
 #include "fuzz/fuzz_util.h"
-#include "solver/align.h"
+#include "core/camera_csv.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = pt::fuzz::WriteInput(data, size, "camera.csv");

@@ -1,4 +1,6 @@
-// tracks.csv: the solve's reader, LoadSolverInput (solver/shot_input.cc) with
+// tracks.csv: its reader (core/tracks_csv.h) alone, then as the solve reads
+// it, LoadSolverInput (solver/shot_input.cc: the reader with the image size,
+// then the solve's own screening) with
 // --no-imu, on a fixed shot (shot.json and lens_distortion.bin of the sample
 // shot handheld_48 from this folder's corpora, and the first 4 rows of its
 // frames.csv: a camera per frame is built at every load, so fewer frames
@@ -10,6 +12,7 @@
 #include <fstream>
 #include <string>
 
+#include "core/tracks_csv.h"
 #include "fuzz/fuzz_util.h"
 #include "solver/shot_input.h"
 
@@ -31,6 +34,12 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = pt::fuzz::WriteInput(data, size, "tracks.csv");
+  auto rows = pt::ReadTracksCsv(path);
+  pt::fuzz::ExpectNamedError(rows, path);
+  if (rows.ok()) {
+    for (const auto& r : *rows)
+      if (!r.uv.allFinite() || r.line < 2) __builtin_trap();
+  }
   pt::SolverInputOptions o;
   o.load_imu = false;
   o.tracks_path = path;

@@ -3,58 +3,9 @@
 #include <Eigen/SVD>
 #include <cmath>
 #include <map>
-#include <sstream>
 #include <stdexcept>
 
-#include "core/csv.h"
-
 namespace pt {
-
-Result<std::vector<CameraRow>> ReadCameraCsv(const std::string& path) {
-  auto table = CsvTable::Read(path, {"frame", "time_s", "tx", "ty", "tz", "qw", "qx", "qy", "qz"});
-  if (!table.ok()) return Result<std::vector<CameraRow>>::Fail(table.error());
-  std::vector<CameraRow> rows;
-  rows.reserve(table->rows());
-  const char* cols[8] = {"time_s", "tx", "ty", "tz", "qw", "qx", "qy", "qz"};
-  for (size_t r = 0; r < table->rows(); ++r) {
-    auto f = table->GetInt(r, "frame");
-    if (!f.ok()) return Result<std::vector<CameraRow>>::Fail(f.error());
-    double v[8];
-    for (int c = 0; c < 8; ++c) {
-      auto x = table->GetDouble(r, cols[c]);
-      if (!x.ok()) return Result<std::vector<CameraRow>>::Fail(x.error());
-      v[c] = *x;
-    }
-    const std::string where = path + ": line " + std::to_string(table->line(r));
-    CameraRow row;
-    row.frame = *f;
-    row.time_s = v[0];
-    row.t = Eigen::Vector3d(v[1], v[2], v[3]);
-    row.q = Eigen::Quaterniond(v[4], v[5], v[6], v[7]);
-    // A rotation: unit within 1e-3 (a writer's rounding to 6 digits is
-    // 1e-6); anything further is not a rotation that was written, and
-    // normalising it would silently make one up (issue 15).
-    if (!(std::abs(row.q.norm() - 1.0) <= 1e-3)) {
-      std::ostringstream m;
-      m << where << ": quaternion (qw, qx, qy, qz) has norm " << row.q.norm()
-        << ", not 1 (within 1e-3)";
-      return Result<std::vector<CameraRow>>::Fail(m.str());
-    }
-    row.q.normalize();
-    // One row per frame, frames increasing (FORMATS.md: one row per solved
-    // frame, in frame order as every writer of it writes them).
-    if (!rows.empty() && row.frame <= rows.back().frame) {
-      return Result<std::vector<CameraRow>>::Fail(
-          where + ": frame " + std::to_string(row.frame) +
-          (row.frame == rows.back().frame ? " repeats the previous row's"
-                                          : " comes after frame " +
-                                                std::to_string(rows.back().frame)) +
-          " (one row per frame, in increasing frame order)");
-    }
-    rows.push_back(row);
-  }
-  return rows;
-}
 
 TrajectoryScore AlignAndScore(const std::vector<CameraRow>& estimate,
                               const std::vector<CameraRow>& truth, AlignMode mode,

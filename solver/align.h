@@ -1,5 +1,5 @@
-// Evaluation helpers: read a camera.csv (ours or truth/camera.csv) and score
-// an estimated trajectory against the truth after aligning the gauge.
+// Evaluation helper: score an estimated trajectory (camera.csv rows, read by
+// core/camera_csv.h) against the truth after aligning the gauge.
 //
 // Alignment (frames matched by frame number), centroids a_bar, b_bar of the
 // estimated / true camera positions a_i, b_i:
@@ -21,19 +21,9 @@
 #include <string>
 #include <vector>
 
-#include "core/result.h"
+#include "core/camera_csv.h"
 
 namespace pt {
-
-struct CameraRow {
-  long long frame = 0;
-  double time_s = 0;
-  Eigen::Vector3d t = Eigen::Vector3d::Zero();
-  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();  // R_W_C
-};
-
-// Reads frame,time_s,tx,ty,tz,qw,qx,qy,qz (FORMATS.md); errors name file/line/column.
-Result<std::vector<CameraRow>> ReadCameraCsv(const std::string& path);
 
 // kRigidFromRotations: b ~= R a + t with R the chordal mean of R_true_i
 // R_est_i^T (polar projection of N = sum R_true_i R_est_i^T), t from the

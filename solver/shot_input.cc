@@ -6,7 +6,7 @@
 #include <sstream>
 #include <unordered_map>
 
-#include "core/csv.h"
+#include "core/tracks_csv.h"
 
 namespace pt {
 
@@ -91,65 +91,45 @@ Result<SolverInput> LoadSolverInput(const std::string& shot_dir,
 
   const std::string tracks_path =
       options.tracks_path.empty() ? ShotPath(shot_dir, "tracks.csv") : options.tracks_path;
-  auto table = CsvTable::Read(tracks_path, {"frame", "track", "u", "v"});
-  if (!table.ok()) return Result<SolverInput>::Fail(table.error());
+  // Screening (issue 15): the reader refuses a (frame, track) pair given
+  // twice and a position further outside the image than the image's own
+  // size (core/tracks_csv.h); a position more than kOutsideMarginPx outside
+  // the image is not used here (counted, the first line named).
+  TracksCsvOptions topt;
+  topt.image_width = in.manifest.width;
+  topt.image_height = in.manifest.height;
+  auto track_rows = ReadTracksCsv(tracks_path, topt);
+  if (!track_rows.ok()) return Result<SolverInput>::Fail(track_rows.error());
   struct Raw {
     int frame_index;
     long long track;
     Eigen::Vector2d uv;
   };
   std::vector<Raw> raw;
-  raw.reserve(table->rows());
+  raw.reserve(track_rows->size());
   std::map<long long, int> count;
   int unknown_frame = 0;
-  // Screening (issue 15): a position more than kOutsideMarginPx outside the
-  // image is not used (counted, the first line named); one further out than
-  // the image's own size is an error (wrong units or a corrupt file: u = 1e300
-  // made Ceres start at an infinite cost); a (frame, track) pair twice is an
-  // error naming both lines.
   constexpr double kOutsideMarginPx = 2.0;
   const double W = in.manifest.width, H = in.manifest.height;
   int outside = 0;
   int first_outside_line = 0;
-  std::map<std::pair<long long, long long>, int> seen;  // (frame, track) -> line
-  for (size_t r = 0; r < table->rows(); ++r) {
-    auto fr = table->GetInt(r, "frame");
-    if (!fr.ok()) return Result<SolverInput>::Fail(fr.error());
-    auto tr = table->GetInt(r, "track");
-    if (!tr.ok()) return Result<SolverInput>::Fail(tr.error());
-    auto u = table->GetDouble(r, "u");
-    if (!u.ok()) return Result<SolverInput>::Fail(u.error());
-    auto v = table->GetDouble(r, "v");
-    if (!v.ok()) return Result<SolverInput>::Fail(v.error());
-    const int line = table->line(r);
-    const auto dup = seen.emplace(std::make_pair(*fr, *tr), line);
-    if (!dup.second) {
-      return Result<SolverInput>::Fail(tracks_path + ": line " + std::to_string(line) +
-                                       ": frame " + std::to_string(*fr) + ", track " +
-                                       std::to_string(*tr) + " already given at line " +
-                                       std::to_string(dup.first->second));
-    }
+  for (const TrackRow& row : *track_rows) {
+    const double u = row.uv.x(), v = row.uv.y();
     if (W > 0 && H > 0) {
-      const double du = std::max(-0.5 - *u, *u - (W - 0.5));
-      const double dv = std::max(-0.5 - *v, *v - (H - 0.5));
-      if (du > W || dv > H) {
-        return Result<SolverInput>::Fail(
-            tracks_path + ": line " + std::to_string(line) + ": (u, v) = (" + std::to_string(*u) +
-            ", " + std::to_string(*v) + ") px is far outside the " + std::to_string(int(W)) + "x" +
-            std::to_string(int(H)) + " image (wrong units or a damaged file?)");
-      }
+      const double du = std::max(-0.5 - u, u - (W - 0.5));
+      const double dv = std::max(-0.5 - v, v - (H - 0.5));
       if (du > kOutsideMarginPx || dv > kOutsideMarginPx) {
-        if (outside++ == 0) first_outside_line = line;
+        if (outside++ == 0) first_outside_line = row.line;
         continue;
       }
     }
-    const auto it = frame_index.find(*fr);
+    const auto it = frame_index.find(row.frame);
     if (it == frame_index.end()) {
       ++unknown_frame;
       continue;
     }
-    raw.push_back({it->second, *tr, Eigen::Vector2d(*u, *v)});
-    ++count[*tr];
+    raw.push_back({it->second, row.track, row.uv});
+    ++count[row.track];
   }
   if (outside > 0) {
     in.warnings.push_back(tracks_path + ": " + std::to_string(outside) +

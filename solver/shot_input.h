@@ -55,6 +55,9 @@ struct SolverInputOptions {
 // without a poll time (outside the recorded polls) are dropped with a warning;
 // observations of unknown frames are counted in a warning and dropped.
 // Tracks with fewer than two observations are not used (warning with count).
+// tracks.csv is read by core/tracks_csv.h (a pair given twice or a position
+// far outside the image is an error naming the line); observations more than
+// 2 px outside the image are not used (warning with count and first line).
 Result<SolverInput> LoadSolverInput(const std::string& shot_dir,
                                     const SolverInputOptions& options = SolverInputOptions());
 

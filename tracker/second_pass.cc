@@ -10,7 +10,9 @@
 #include <set>
 #include <unordered_map>
 
-#include "core/csv.h"
+#include "core/camera_csv.h"
+#include "core/points_csv.h"
+#include "core/tracks_csv.h"
 #include "lensmodel/shading.h"
 #include "lensmodel/shot_lens.h"
 #include "tracker/image_sequence.h"
@@ -38,76 +40,29 @@ bool SecondPassOptions::Check(std::string* why) const {
 
 Result<std::vector<TrackObservation>> ReadTracksCsv(const std::string& path) {
   using R = Result<std::vector<TrackObservation>>;
-  auto t = CsvTable::Read(path, {"frame", "track", "u", "v"});
-  if (!t.ok()) return R::Fail(t.error());
+  auto rows = pt::ReadTracksCsv(path);
+  if (!rows.ok()) return R::Fail(rows.error());
   std::vector<TrackObservation> out;
-  out.reserve(t->rows());
-  for (size_t i = 0; i < t->rows(); ++i) {
-    auto f = t->GetInt(i, "frame");
-    auto id = t->GetInt(i, "track");
-    auto u = t->GetDouble(i, "u");
-    auto v = t->GetDouble(i, "v");
-    if (!f.ok()) return R::Fail(f.error());
-    if (!id.ok()) return R::Fail(id.error());
-    if (!u.ok()) return R::Fail(u.error());
-    if (!v.ok()) return R::Fail(v.error());
-    out.push_back({*f, *id, *u, *v});
-  }
+  out.reserve(rows->size());
+  for (const TrackRow& r : *rows) out.push_back({r.frame, r.track, r.uv.x(), r.uv.y()});
   return out;
 }
 
 Result<SolvedScene> ReadSolvedScene(const std::string& solve_dir) {
   using R = Result<SolvedScene>;
   namespace fs = std::filesystem;
+  auto cameras = ReadCameraCsv((fs::path(solve_dir) / "camera.csv").string());
+  if (!cameras.ok()) return R::Fail(cameras.error());
+  auto points = ReadPointsCsv((fs::path(solve_dir) / "points.csv").string());
+  if (!points.ok()) return R::Fail(points.error());
   SolvedScene s;
-  {
-    const std::string path = (fs::path(solve_dir) / "camera.csv").string();
-    const std::vector<std::string> cols = {"frame", "tx", "ty", "tz", "qw", "qx", "qy", "qz"};
-    auto t = CsvTable::Read(path, cols);
-    if (!t.ok()) return R::Fail(t.error());
-    for (size_t i = 0; i < t->rows(); ++i) {
-      auto f = t->GetInt(i, "frame");
-      if (!f.ok()) return R::Fail(f.error());
-      double v[7];
-      for (int c = 0; c < 7; ++c) {
-        auto d = t->GetDouble(i, cols[size_t(c) + 1]);
-        if (!d.ok()) return R::Fail(d.error());
-        v[c] = *d;
-      }
-      Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
-      if (!(std::abs(q.norm() - 1.0) < 1e-3)) {
-        return R::Fail(path + ": line " + std::to_string(t->line(i)) +
-                       ": the quaternion (qw,qx,qy,qz) is not of unit length");
-      }
-      q.normalize();
-      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-      T.linear() = q.toRotationMatrix();
-      T.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
-      if (!s.T_W_C.emplace(*f, T).second) {
-        return R::Fail(path + ": line " + std::to_string(t->line(i)) + ": frame " +
-                       std::to_string(*f) + " appears twice");
-      }
-    }
+  for (const CameraRow& c : *cameras) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = c.q.toRotationMatrix();
+    T.translation() = c.t;
+    s.T_W_C.emplace(c.frame, T);
   }
-  {
-    const std::string path = (fs::path(solve_dir) / "points.csv").string();
-    auto t = CsvTable::Read(path, {"point", "x", "y", "z"});
-    if (!t.ok()) return R::Fail(t.error());
-    for (size_t i = 0; i < t->rows(); ++i) {
-      auto id = t->GetInt(i, "point");
-      auto x = t->GetDouble(i, "x");
-      auto y = t->GetDouble(i, "y");
-      auto z = t->GetDouble(i, "z");
-      if (!id.ok()) return R::Fail(id.error());
-      if (!x.ok()) return R::Fail(x.error());
-      if (!y.ok()) return R::Fail(y.error());
-      if (!z.ok()) return R::Fail(z.error());
-      if (!s.points.emplace(*id, Eigen::Vector3d(*x, *y, *z)).second) {
-        return R::Fail(path + ": line " + std::to_string(t->line(i)) + ": point " +
-                       std::to_string(*id) + " appears twice");
-      }
-    }
-  }
+  for (const PointRow& p : *points) s.points.emplace(p.point, p.p_W);
   return s;
 }
 

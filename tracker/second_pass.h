@@ -70,10 +70,13 @@ struct SolvedScene {
 };
 
 // Reads SOLVE_DIR/camera.csv (frame,time_s,tx,ty,tz,qw,qx,qy,qz) and
-// SOLVE_DIR/points.csv (point,x,y,z). Errors name the file, line and column.
+// SOLVE_DIR/points.csv (point,x,y,z) with their readers (core/camera_csv.h:
+// frames increasing, quaternions of unit norm within 1e-3;
+// core/points_csv.h: no point twice). Errors name the file, line and column.
 Result<SolvedScene> ReadSolvedScene(const std::string& solve_dir);
 
-// Reads a tracks.csv (frame,track,u,v). Errors name the file, line and column.
+// A tracks.csv (frame,track,u,v; read by core/tracks_csv.h: a pair given
+// twice is an error naming both lines) as the tracker's observations.
 Result<std::vector<TrackObservation>> ReadTracksCsv(const std::string& path);
 
 // First-pass track `merged` joined the older track `kept` (the group's root).

@@ -287,7 +287,7 @@ TEST(EvaluateSolve, ReadsTheReportForModeAndTimeOffset) {
   EXPECT_EQ(EvalSummary(*r).find("WARNING"), std::string::npos);
   // The same observations under other ids (as image tracks have): warned.
   {
-    auto rows = ReadTrackRows(shot + "/tracks.csv");
+    auto rows = ReadTracksCsv(shot + "/tracks.csv");
     ASSERT_TRUE(rows.ok());
     std::ofstream out(shot + "/renumbered_tracks.csv");
     out << "frame,track,u,v\n";
