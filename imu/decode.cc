@@ -1,6 +1,7 @@
 #include "imu/decode.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -41,24 +42,20 @@ struct Candidate {
   int64_t age;    // ticks
 };
 
-}  // namespace
+// The two streams of accepted bursts (accel, gyro), oldest first.
+using BurstStreams = std::array<std::vector<Candidate>, 2>;
 
-Result<DecodedImu> DecodeImu(const KdiLog& log, const K61Calibration& k61, double fps,
-                             const DecodeOptions& options) {
-  using R = Result<DecodedImu>;
-  const std::string& path = log.path;
-  if (!(fps > 0) || !std::isfinite(fps)) {
-    return R::Fail(path + ": frame rate " + Fmt("%g", fps) + " fps is not positive");
-  }
-  if (log.records.empty()) {
-    return R::Fail(path + ": no complete Kdi record (" + std::to_string(log.file_size) + " bytes)");
-  }
-  DecodedImu out;
-  DecodeReport& rep = out.report;
-  rep.path = path;
+// Burst period at the nominal rate, ticks.
+double NominalBurstPeriodTicks(const DecodeOptions& options) {
+  return kKdiSamplesPerBurst * kKdiTickHz / options.nominal_rate_hz;
+}
+
+// The report's frame range and the reader's truncated tail.
+void StartReport(const KdiLog& log, DecodedImu* out) {
+  DecodeReport& rep = out->report;
   const auto& recs = log.records;
-  const size_t n = recs.size();
-  rep.polls = n;
+  rep.path = log.path;
+  rep.polls = recs.size();
   rep.first_frame = recs.front().frame;
   rep.last_frame = recs.back().frame;
   if (log.truncated_tail) {
@@ -66,16 +63,24 @@ Result<DecodedImu> DecodeImu(const KdiLog& log, const K61Calibration& k61, doubl
     rep.truncated_offset = log.truncated_offset;
     rep.truncated_bytes = log.truncated_bytes;
     rep.skipped_records = 1;
-    rep.warnings.push_back(path + ": byte " + std::to_string(log.truncated_offset) +
+    rep.warnings.push_back(log.path + ": byte " + std::to_string(log.truncated_offset) +
                            ": truncated last record skipped (" + log.truncated_what + ")");
   }
+}
 
-  // ---- 5.1: poll times -----------------------------------------------------
+// 5.1: poll times, unwrapped against the frame numbers; dropped polls from
+// the sequence numbers; the lens clock's rate against fps. An error when two
+// polls cannot be told apart in time.
+Status TimePolls(const KdiLog& log, double fps, DecodedImu* out) {
+  const std::string& path = log.path;
+  DecodeReport& rep = out->report;
+  const auto& recs = log.records;
+  const size_t n = recs.size();
   const double nominal_tpf = kKdiTickHz / fps;
-  out.polls.resize(n);
+  out->polls.resize(n);
   int timing_warnings = 0;
   for (size_t k = 0; k < n; ++k) {
-    PollInfo& p = out.polls[k];
+    PollInfo& p = out->polls[k];
     p.frame = recs[k].frame;
     p.seq = recs[k].seq;
     p.offset = recs[k].offset;
@@ -91,7 +96,7 @@ Result<DecodedImu> DecodeImu(const KdiLog& log, const K61Calibration& k61, doubl
     double tpf = nominal_tpf;
     const int64_t frames_so_far = int64_t(a.frame) - int64_t(recs[0].frame);
     if (k >= 2 && frames_so_far > 0) {
-      const double measured = double(out.polls[k - 1].ticks) / double(frames_so_far);
+      const double measured = double(out->polls[k - 1].ticks) / double(frames_so_far);
       if (std::abs(measured / nominal_tpf - 1.0) < 0.01) tpf = measured;
     }
     const double predicted = double(df) * tpf;
@@ -100,13 +105,13 @@ Result<DecodedImu> DecodeImu(const KdiLog& log, const K61Calibration& k61, doubl
     if (wraps < 0) wraps = 0;
     const int64_t step = d + kWrap * wraps;
     if (step == 0) {
-      return R::Fail(path + ": byte " + std::to_string(b.offset) + ": poll of frame " +
-                     std::to_string(b.frame) + " has the same timestamp (" +
-                     std::to_string(b.poll_ticks) + " ticks) as the poll of frame " +
-                     std::to_string(a.frame) + " at byte " + std::to_string(a.offset) +
-                     ": the poll times cannot be unwrapped");
+      return Status::Fail(path + ": byte " + std::to_string(b.offset) + ": poll of frame " +
+                          std::to_string(b.frame) + " has the same timestamp (" +
+                          std::to_string(b.poll_ticks) + " ticks) as the poll of frame " +
+                          std::to_string(a.frame) + " at byte " + std::to_string(a.offset) +
+                          ": the poll times cannot be unwrapped");
     }
-    p.ticks = out.polls[k - 1].ticks + step;
+    p.ticks = out->polls[k - 1].ticks + step;
     const double residual = double(step) - predicted;
     if (std::abs(residual) > 0.25 * nominal_tpf + 1e-4 * predicted) {
       if (timing_warnings++ < 10) {
@@ -149,44 +154,56 @@ Result<DecodedImu> DecodeImu(const KdiLog& log, const K61Calibration& k61, doubl
   if (timing_warnings > 10) {
     rep.warnings.push_back(std::to_string(timing_warnings - 10) + " more poll-timing warnings");
   }
-  for (PollInfo& p : out.polls) p.t_ns = KdiTicksToNs(p.ticks);
+  for (PollInfo& p : out->polls) p.t_ns = KdiTicksToNs(p.ticks);
   const int64_t frame_span = int64_t(rep.last_frame) - int64_t(rep.first_frame);
   if (frame_span > 0) {
-    rep.ticks_per_frame = double(out.polls.back().ticks) / double(frame_span);
+    rep.ticks_per_frame = double(out->polls.back().ticks) / double(frame_span);
     rep.clock_drift_ppm = (rep.ticks_per_frame / nominal_tpf - 1.0) * 1e6;
-    rep.poll_rate_hz = double(n - 1) * kKdiTickHz / double(out.polls.back().ticks);
+    rep.poll_rate_hz = double(n - 1) * kKdiTickHz / double(out->polls.back().ticks);
     if (std::abs(rep.clock_drift_ppm) > 1000) {
       rep.warnings.push_back(path + ": poll clock differs from " + Fmt("%g", fps) + " fps by " +
                              Fmt("%.0f", rep.clock_drift_ppm) +
                              " ppm: is the frame rate in shot.json right?");
     }
   }
+  return Status::Ok();
+}
 
-  // ---- magnetometer: one sample per poll -------------------------------------
-  out.mag.reserve(n);
+// The magnetometer: one sample per poll, at the poll's time.
+void AddMagSamples(const KdiLog& log, const K61Calibration& k61, DecodedImu* out) {
+  const size_t n = log.records.size();
+  out->mag.reserve(n);
   for (size_t k = 0; k < n; ++k) {
-    out.mag.push_back({out.polls[k].t_ns, k61.Mag(recs[k].mag_raw)});
+    out->mag.push_back({out->polls[k].t_ns, k61.Mag(log.records[k].mag_raw)});
   }
-  rep.mag_samples = n;
+  out->report.mag_samples = n;
+}
 
-  // ---- 5.2: burst times, age checks ------------------------------------------
+// A burst not used, with the reason (DecodeReport::rejected).
+void RejectBurst(int sensor, const KdiRecord& rec, const KdiBurst& b, int64_t age,
+                 const std::string& reason, DecodeReport* rep) {
+  RejectedBurst rb;
+  rb.sensor = sensor;
+  rb.frame = rec.frame;
+  rb.offset = b.offset;
+  rb.age_s = double(age) / kKdiTickHz;
+  rb.reason = reason;
+  rep->rejected.push_back(rb);
+  (sensor == 0 ? rep->accel : rep->gyro).rejected_bursts++;
+}
+
+// 5.2: each burst's end time from its poll and age; the age checks within a
+// poll (newest first), then the stream checks against the last accepted
+// burst of the sensor (duplicates, overlaps).
+BurstStreams SelectBursts(const KdiLog& log, const DecodeOptions& options, DecodedImu* out) {
+  DecodeReport& rep = out->report;
+  const auto& recs = log.records;
+  const size_t n = recs.size();
   const int64_t max_age = int64_t(std::floor(options.max_newest_age_s * kKdiTickHz));
-  const double nominal_period = kKdiSamplesPerBurst * kKdiTickHz / options.nominal_rate_hz;
-  const int64_t min_sep = int64_t(std::ceil(0.5 * nominal_period));
-  std::vector<Candidate> stream[2];
+  const int64_t min_sep = int64_t(std::ceil(0.5 * NominalBurstPeriodTicks(options)));
+  BurstStreams stream;
   for (auto& s : stream) s.reserve(2 * n);
   std::vector<int> idx;
-  auto reject = [&](int sensor, const KdiRecord& rec, const KdiBurst& b, int64_t age,
-                    const std::string& reason) {
-    RejectedBurst rb;
-    rb.sensor = sensor;
-    rb.frame = rec.frame;
-    rb.offset = b.offset;
-    rb.age_s = double(age) / kKdiTickHz;
-    rb.reason = reason;
-    rep.rejected.push_back(rb);
-    (sensor == 0 ? rep.accel : rep.gyro).rejected_bursts++;
-  };
   for (size_t k = 0; k < n; ++k) {
     const KdiRecord& rec = recs[k];
     for (int s = 0; s < 2; ++s) {
@@ -213,30 +230,32 @@ Result<DecodedImu> DecodeImu(const KdiLog& log, const K61Calibration& k61, doubl
         }
         if (!why.empty()) {
           ++rep.age_check_failures;
-          reject(s, rec, b, age, "age check: " + why);
+          RejectBurst(s, rec, b, age, "age check: " + why, &rep);
           continue;
         }
         newer_age = age;
-        accepted.push_back({&b, rec.frame, out.polls[k].ticks - age, age});
+        accepted.push_back({&b, rec.frame, out->polls[k].ticks - age, age});
       }
       // Stream order (oldest first); stream checks against the last accepted.
       for (auto it = accepted.rbegin(); it != accepted.rend(); ++it) {
-        std::vector<Candidate>& st = stream[s];
+        std::vector<Candidate>& st = stream[size_t(s)];
         if (!st.empty()) {
           const Candidate& prev = st.back();
           const int64_t dt = it->ticks - prev.ticks;
           if (dt == 0 && prev.burst->raw == it->burst->raw) {
             ++rep.duplicate_bursts;
-            reject(s, rec, *it->burst, it->age,
-                   "duplicate of the burst at byte " + std::to_string(prev.burst->offset));
+            RejectBurst(s, rec, *it->burst, it->age,
+                        "duplicate of the burst at byte " + std::to_string(prev.burst->offset),
+                        &rep);
             continue;
           }
           if (dt < min_sep) {
             ++rep.overlapping_bursts;
-            reject(s, rec, *it->burst, it->age,
-                   "ends " + Fmt("%.4f", double(dt) / kKdiTickHz) + " s after the burst at byte " +
-                       std::to_string(prev.burst->offset) +
-                       " (less than half a burst period: overlap)");
+            RejectBurst(s, rec, *it->burst, it->age,
+                        "ends " + Fmt("%.4f", double(dt) / kKdiTickHz) +
+                            " s after the burst at byte " + std::to_string(prev.burst->offset) +
+                            " (less than half a burst period: overlap)",
+                        &rep);
             continue;
           }
         }
@@ -244,89 +263,99 @@ Result<DecodedImu> DecodeImu(const KdiLog& log, const K61Calibration& k61, doubl
       }
     }
   }
+  return stream;
+}
 
-  // ---- 5.3: sample times and calibration -------------------------------------
-  for (int s = 0; s < 2; ++s) {
-    const std::vector<Candidate>& st = stream[s];
-    SensorStats& stats = s == 0 ? rep.accel : rep.gyro;
-    std::vector<ImuSample>& samples = s == 0 ? out.accel : out.gyro;
-    const size_t m = st.size();
-    stats.bursts = m;
-    samples.reserve(m * kKdiSamplesPerBurst);
-    if (m == 0) continue;
-    std::vector<int64_t> d(m, 0);  // d[k] = t_k - t_{k-1}, k >= 1
-    for (size_t k = 1; k < m; ++k) d[k] = st[k].ticks - st[k - 1].ticks;
-    double median = nominal_period;
-    if (m >= 2) {
-      std::vector<int64_t> tmp(d.begin() + 1, d.end());
-      std::nth_element(tmp.begin(), tmp.begin() + tmp.size() / 2, tmp.end());
-      median = double(tmp[tmp.size() / 2]);
-    }
-    const double gap_limit = options.gap_factor * median;
-    std::vector<char> gap(m, 0);
-    int64_t sum = 0;
-    size_t count = 0;
-    double rmin = 0, rmax = 0;
-    for (size_t k = 1; k < m; ++k) {
-      if (double(d[k]) > gap_limit) {
-        gap[k] = 1;
-        BurstGap g;
-        g.sensor = s;
-        g.t_start_ns = KdiTicksToNs(st[k - 1].ticks);
-        g.t_end_ns = KdiTicksToNs(st[k].ticks);
-        g.missing_bursts = double(d[k]) / median - 1.0;
-        g.offset = st[k].burst->offset;
-        rep.burst_gaps.push_back(g);
-        continue;
-      }
-      const double rate = kKdiSamplesPerBurst * kKdiTickHz / double(d[k]);
-      rmin = count == 0 ? rate : std::min(rmin, rate);
-      rmax = count == 0 ? rate : std::max(rmax, rate);
-      sum += d[k];
-      ++count;
-    }
-    if (count > 0) {
-      stats.rate_mean_hz = double(kKdiSamplesPerBurst * count) * kKdiTickHz / double(sum);
-      stats.rate_min_hz = rmin;
-      stats.rate_max_hz = rmax;
-    }
-    const int64_t median_ticks = std::max<int64_t>(1, std::llround(median));
-    for (size_t k = 0; k < m; ++k) {
-      int64_t period;
-      if (k >= 1 && !gap[k]) {
-        period = d[k];  // interpolation between this burst's end and the previous one's
-      } else if (k + 1 < m && !gap[k + 1]) {
-        period = d[k + 1];  // extrapolate with the next interval
-      } else if (k >= 2 && !gap[k - 1]) {
-        period = d[k - 1];
-      } else {
-        period = median_ticks;
-      }
-      const KdiBurst& b = *st[k].burst;
-      const int64_t end8 = st[k].ticks * kKdiSamplesPerBurst;
-      for (int i = 0; i < kKdiSamplesPerBurst; ++i) {
-        const int64_t t8 = end8 - int64_t(kKdiSamplesPerBurst - 1 - i) * period;
-        const Eigen::Vector3d v = s == 0 ? k61.Accel(b.raw[size_t(i)]) : k61.Gyro(b.raw[size_t(i)]);
-        samples.push_back({EighthTicksToNs(t8), v});
-        const auto& r = b.raw[size_t(i)];
-        bool clipped = false;
-        for (int16_t c : r) clipped = clipped || c == INT16_MAX || c == INT16_MIN;
-        if (clipped) {
-          (s == 0 ? out.accel_clipped_ns : out.gyro_clipped_ns).push_back(samples.back().t_ns);
-          ++stats.clipped_samples;
-        }
-      }
-    }
-    stats.samples = samples.size();
-    stats.first_t_ns = samples.front().t_ns;
-    stats.last_t_ns = samples.back().t_ns;
+// 5.3 for one sensor (0 accel, 1 gyro): burst gaps and rates from the
+// intervals between burst ends, each sample's time interpolated within its
+// burst (the first burst after a gap extrapolated), calibrated values, the
+// samples at the int16 full scale.
+void TimeSamples(int s, const std::vector<Candidate>& st, const K61Calibration& k61,
+                 const DecodeOptions& options, DecodedImu* out) {
+  DecodeReport& rep = out->report;
+  SensorStats& stats = s == 0 ? rep.accel : rep.gyro;
+  std::vector<ImuSample>& samples = s == 0 ? out->accel : out->gyro;
+  const size_t m = st.size();
+  stats.bursts = m;
+  samples.reserve(m * kKdiSamplesPerBurst);
+  if (m == 0) return;
+  std::vector<int64_t> d(m, 0);  // d[k] = t_k - t_{k-1}, k >= 1
+  for (size_t k = 1; k < m; ++k) d[k] = st[k].ticks - st[k - 1].ticks;
+  double median = NominalBurstPeriodTicks(options);
+  if (m >= 2) {
+    std::vector<int64_t> tmp(d.begin() + 1, d.end());
+    std::nth_element(tmp.begin(), tmp.begin() + tmp.size() / 2, tmp.end());
+    median = double(tmp[tmp.size() / 2]);
   }
+  const double gap_limit = options.gap_factor * median;
+  std::vector<char> gap(m, 0);
+  int64_t sum = 0;
+  size_t count = 0;
+  double rmin = 0, rmax = 0;
+  for (size_t k = 1; k < m; ++k) {
+    if (double(d[k]) > gap_limit) {
+      gap[k] = 1;
+      BurstGap g;
+      g.sensor = s;
+      g.t_start_ns = KdiTicksToNs(st[k - 1].ticks);
+      g.t_end_ns = KdiTicksToNs(st[k].ticks);
+      g.missing_bursts = double(d[k]) / median - 1.0;
+      g.offset = st[k].burst->offset;
+      rep.burst_gaps.push_back(g);
+      continue;
+    }
+    const double rate = kKdiSamplesPerBurst * kKdiTickHz / double(d[k]);
+    rmin = count == 0 ? rate : std::min(rmin, rate);
+    rmax = count == 0 ? rate : std::max(rmax, rate);
+    sum += d[k];
+    ++count;
+  }
+  if (count > 0) {
+    stats.rate_mean_hz = double(kKdiSamplesPerBurst * count) * kKdiTickHz / double(sum);
+    stats.rate_min_hz = rmin;
+    stats.rate_max_hz = rmax;
+  }
+  const int64_t median_ticks = std::max<int64_t>(1, std::llround(median));
+  for (size_t k = 0; k < m; ++k) {
+    int64_t period;
+    if (k >= 1 && !gap[k]) {
+      period = d[k];  // interpolation between this burst's end and the previous one's
+    } else if (k + 1 < m && !gap[k + 1]) {
+      period = d[k + 1];  // extrapolate with the next interval
+    } else if (k >= 2 && !gap[k - 1]) {
+      period = d[k - 1];
+    } else {
+      period = median_ticks;
+    }
+    const KdiBurst& b = *st[k].burst;
+    const int64_t end8 = st[k].ticks * kKdiSamplesPerBurst;
+    for (int i = 0; i < kKdiSamplesPerBurst; ++i) {
+      const int64_t t8 = end8 - int64_t(kKdiSamplesPerBurst - 1 - i) * period;
+      const Eigen::Vector3d v = s == 0 ? k61.Accel(b.raw[size_t(i)]) : k61.Gyro(b.raw[size_t(i)]);
+      samples.push_back({EighthTicksToNs(t8), v});
+      const auto& r = b.raw[size_t(i)];
+      bool clipped = false;
+      for (int16_t c : r) clipped = clipped || c == INT16_MAX || c == INT16_MIN;
+      if (clipped) {
+        (s == 0 ? out->accel_clipped_ns : out->gyro_clipped_ns).push_back(samples.back().t_ns);
+        ++stats.clipped_samples;
+      }
+    }
+  }
+  stats.samples = samples.size();
+  stats.first_t_ns = samples.front().t_ns;
+  stats.last_t_ns = samples.back().t_ns;
+}
 
-  // ---- summary warnings --------------------------------------------------------
-  std::sort(out.accel_clipped_ns.begin(), out.accel_clipped_ns.end());
-  std::sort(out.gyro_clipped_ns.begin(), out.gyro_clipped_ns.end());
+// The summary warnings: saturated samples, dropped polls, bursts not used,
+// burst gaps (the first of each named).
+void SummaryWarnings(DecodedImu* out) {
+  DecodeReport& rep = out->report;
+  const std::string& path = rep.path;
+  std::sort(out->accel_clipped_ns.begin(), out->accel_clipped_ns.end());
+  std::sort(out->gyro_clipped_ns.begin(), out->gyro_clipped_ns.end());
   for (int s = 0; s < 2; ++s) {
-    const std::vector<int64_t>& c = s == 0 ? out.accel_clipped_ns : out.gyro_clipped_ns;
+    const std::vector<int64_t>& c = s == 0 ? out->accel_clipped_ns : out->gyro_clipped_ns;
     if (c.empty()) continue;
     std::ostringstream m;
     m.precision(6);
@@ -360,6 +389,29 @@ Result<DecodedImu> DecodeImu(const KdiLog& log, const K61Calibration& k61, doubl
                            Fmt("%.1f", g.missing_bursts) + " bursts missing) before byte " +
                            std::to_string(g.offset));
   }
+}
+
+}  // namespace
+
+// The stages of seed section 5 in order (each above, named by its section).
+Result<DecodedImu> DecodeImu(const KdiLog& log, const K61Calibration& k61, double fps,
+                             const DecodeOptions& options) {
+  using R = Result<DecodedImu>;
+  const std::string& path = log.path;
+  if (!(fps > 0) || !std::isfinite(fps)) {
+    return R::Fail(path + ": frame rate " + Fmt("%g", fps) + " fps is not positive");
+  }
+  if (log.records.empty()) {
+    return R::Fail(path + ": no complete Kdi record (" + std::to_string(log.file_size) + " bytes)");
+  }
+  DecodedImu out;
+  StartReport(log, &out);
+  const Status polls = TimePolls(log, fps, &out);
+  if (!polls.ok()) return R::Fail(polls.error());
+  AddMagSamples(log, k61, &out);
+  const BurstStreams streams = SelectBursts(log, options, &out);
+  for (int s = 0; s < 2; ++s) TimeSamples(s, streams[size_t(s)], k61, options, &out);
+  SummaryWarnings(&out);
   return out;
 }
 

@@ -191,7 +191,7 @@ PreintegratedImu PreintegrateTwoClock(const std::vector<ImuSample>& accel,
                                       const ImuNoiseParams& noise, bool compute_covariance = true);
 
 namespace internal {
-// Test hooks for the two-clock kernel (see preintegration.cc): the AVX2 + FMA
+// Test hooks for the two-clock kernel (imu/preintegration_kernel.h): the AVX2 + FMA
 // build of the kernel is used when the CPU has both unless the portable one
 // is forced (process-wide). The two agree to rounding.
 void ForcePortablePreintegrationKernel(bool force);
