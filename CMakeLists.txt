@@ -49,7 +49,7 @@ set(PT_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "The shared/ folder
 enable_testing()
 
 # Libraries, in layering order (see ../shared/DESIGN.md).
-foreach(module core lie imu lensmodel imageio datasets_synth tracker solver eval exports)
+foreach(module core lie imu lensmodel imageio datasets_synth tracker solver eval exports pipeline)
   if(EXISTS "${CMAKE_SOURCE_DIR}/${module}/CMakeLists.txt")
     add_subdirectory(${module})
   endif()
@@ -57,7 +57,7 @@ endforeach()
 
 add_subdirectory(cli)
 
-foreach(module core lie imu lensmodel imageio datasets_synth tracker solver eval exports cli)
+foreach(module core lie imu lensmodel imageio datasets_synth tracker solver eval exports pipeline cli)
   if(EXISTS "${CMAKE_SOURCE_DIR}/tests/${module}/CMakeLists.txt")
     add_subdirectory(tests/${module})
   endif()

@@ -6,7 +6,8 @@ set_target_properties(pupiltrack PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BIN
 target_include_directories(pupiltrack PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(pupiltrack PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json pt_core)
 # Modules add themselves when they exist.
-foreach(lib pt_lie pt_imu pt_lensmodel pt_imageio pt_synth pt_tracker pt_solver pt_eval pt_exports)
+foreach(lib pt_lie pt_imu pt_lensmodel pt_imageio pt_synth pt_tracker pt_solver pt_eval pt_exports
+            pt_pipeline)
   if(TARGET ${lib})
     target_link_libraries(pupiltrack PRIVATE ${lib})
   endif()

@@ -1,17 +1,14 @@
-// pupiltrack solve SHOT -o OUT: the visual-inertial bundle adjustment.
-#include <filesystem>
+// pupiltrack solve SHOT -o OUT: the visual-inertial bundle adjustment. The job
+// (track, solve, second pass, re-solve, outputs) is pipeline/track_and_solve.h;
+// this file parses the options, prints and maps the verdict to the exit code.
 #include <iomanip>
 #include <iostream>
 #include <sstream>
 #include <string>
 
 #include "cli/command.h"
-#include "core/shot.h"
-#include "exports/nuke_chan.h"
-#include "solver/outputs.h"
+#include "pipeline/track_and_solve.h"
 #include "solver/solve.h"
-#include "tracker/second_pass.h"
-#include "tracker/tracker.h"
 
 namespace {
 
@@ -130,89 +127,27 @@ void Setup(CLI::App& app) {
       opt.progress = [](const std::string& m) { std::cerr << "solve: " << m << "\n"; };
     }
     opt.tracks_path = args->tracks;
-    namespace fs = std::filesystem;
-    {
-      // The output folder before any work (issue 15).
-      const auto ps = pt::PrepareOutputFolder(args->out);
-      if (!ps.ok()) pt::cli::Fail("solve", ps.error(), 1);
+    pt::pipeline::TrackAndSolveOptions job;
+    job.shot_dir = args->shot;
+    job.out_dir = args->out;
+    job.solve = opt;
+    job.second_pass = !args->single_pass;
+    job.note = [](const std::string& m) { std::cerr << m << "\n"; };
+    if (!args->quiet) {
+      job.progress = job.note;
+      job.track_progress = pt::cli::FrameProgress("track");
+      job.second_pass_progress = pt::cli::FrameProgress("track: second pass");
     }
-    bool tracked = false;
-    pt::tracker::TrackOptions topt;
-    std::vector<pt::tracker::TrackObservation> first_pass;
-    if (args->tracks.empty() && !fs::exists(pt::ShotPath(args->shot, "tracks.csv")) &&
-        fs::is_directory(pt::ShotPath(args->shot, "images"))) {
-      // No tracks yet: track the images first, with the tracker's defaults.
-      std::error_code ec;
-      fs::create_directories(args->out, ec);
-      if (ec) pt::cli::Fail("solve", args->out + ": cannot create: " + ec.message(), 1);
-      opt.tracks_path = (fs::path(args->out) / "tracks.csv").string();
-      std::cerr << "solve: " << pt::ShotPath(args->shot, "tracks.csv")
-                << " not found: tracking " << pt::ShotPath(args->shot, "images") << " into "
-                << opt.tracks_path << "\n";
-      pt::tracker::TrackProgressFn progress;
-      if (!args->quiet) {
-        progress = pt::cli::FrameProgress("track");
-      }
-      auto tr = pt::tracker::TrackShot(args->shot, topt, progress);
-      if (!tr.ok()) pt::cli::Fail("solve", tr.error(), 1);
-      for (const auto& w : tr->warnings) std::cerr << "track: warning: " << w << "\n";
-      const auto ts = pt::tracker::WriteTracksCsv(opt.tracks_path, tr->observations);
-      if (!ts.ok()) pt::cli::Fail("solve", ts.error(), 1);
-      std::cerr << "solve: tracked " << tr->stats.tracks << " tracks, "
-                << tr->stats.observations << " observations\n";
-      tracked = true;
-      first_pass = std::move(tr->observations);
+    auto run = pt::pipeline::TrackAndSolve(job);
+    if (!run.ok()) pt::cli::Fail("solve", run.error(), 1);
+    const bool tracked = run->tracked;
+    if (run->second_pass) {
+      std::cout << "second pass: " << run->second_pass->refound_written
+                << " observations re-found, " << run->second_pass->merged_tracks
+                << " tracks merged into older ids; first solve RMS " << std::setprecision(4)
+                << run->first_solve_rms_px << " px, " << run->first_solve_points << " points\n";
     }
-    pt::SolverInput input;
-    auto res = pt::SolveShot(args->shot, opt, &input);
-    if (!res.ok()) pt::cli::Fail("solve", res.error(), 1);
-    if (tracked && !args->single_pass) {
-      // Second pass: re-find the features with the first solve, solve again.
-      const std::string first_dir = (fs::path(args->out) / "first_pass").string();
-      const auto fst = pt::WriteSolveOutputs(first_dir, input, res.value(), opt);
-      if (!fst.ok()) pt::cli::Fail("solve", fst.error(), 1);
-      if (!args->quiet) {
-        std::cerr << "solve: first solve: reprojection RMS " << res->rms_px << " px, "
-                  << res->landmarks << " points -> " << first_dir
-                  << "; second tracking pass with it\n";
-      }
-      auto solved = pt::tracker::ReadSolvedScene(first_dir);
-      if (!solved.ok()) pt::cli::Fail("solve", solved.error(), 1);
-      pt::tracker::TrackProgressFn progress;
-      if (!args->quiet) progress = pt::cli::FrameProgress("track: second pass");
-      auto sp = pt::tracker::SecondPass(args->shot, first_pass, *solved, topt,
-                                        pt::tracker::SecondPassOptions(), progress);
-      if (!sp.ok()) pt::cli::Fail("solve", sp.error(), 1);
-      for (const auto& w : sp->warnings) std::cerr << "track: warning: " << w << "\n";
-      opt.tracks_path = (fs::path(args->out) / "tracks_second_pass.csv").string();
-      const auto ts = pt::tracker::WriteTracksCsv(opt.tracks_path, sp->observations);
-      if (!ts.ok()) pt::cli::Fail("solve", ts.error(), 1);
-      if (!args->quiet) {
-        std::cerr << "solve: second pass: " << pt::tracker::SecondPassSummary(sp->stats)
-                  << " -> " << opt.tracks_path << "; solving again\n";
-      }
-      const double rms1 = res->rms_px;
-      const int points1 = res->landmarks;
-      input = pt::SolverInput();
-      res = pt::SolveShot(args->shot, opt, &input);
-      if (!res.ok()) pt::cli::Fail("solve", res.error(), 1);
-      std::cout << "second pass: " << sp->stats.refound_written << " observations re-found, "
-                << sp->stats.merged_tracks << " tracks merged into older ids; first solve RMS "
-                << std::setprecision(4) << rms1 << " px, " << points1 << " points\n";
-    }
-    {
-      // camera.csv, points.csv, report.json and nuke.chan as one set: all
-      // renamed into place when all are written (issue 15).
-      pt::OutputSet set(args->out);
-      const auto st = pt::WriteSolveOutputsTo(&set, input, res.value(), opt);
-      if (!st.ok()) pt::cli::Fail("solve", st.error(), 1);
-      const std::string camera_tmp = set.TempPath("camera.csv");
-      const auto cs = pt::ExportNukeChan(args->shot, camera_tmp, set.TempPath("nuke.chan"));
-      if (!cs.ok()) pt::cli::Fail("solve", cs.error(), 1);
-      const auto cm = set.Commit();
-      if (!cm.ok()) pt::cli::Fail("solve", cm.error(), 1);
-    }
-    const auto& r = res.value();
+    const auto& r = run->solve;
     int solved = 0;
     for (const auto& f : r.frames) solved += f.solved ? 1 : 0;
     std::cout << std::setprecision(4) << "solved " << solved << "/" << r.frames.size()
@@ -239,7 +174,7 @@ void Setup(CLI::App& app) {
     }
     std::cout << "wrote " << args->out << "/camera.csv, points.csv, report.json, nuke.chan";
     if (tracked) std::cout << ", tracks.csv";
-    if (tracked && !args->single_pass) std::cout << ", tracks_second_pass.csv, first_pass/";
+    if (run->second_pass) std::cout << ", tracks_second_pass.csv, first_pass/";
     std::cout << std::endl;
     const int code = pt::VerdictExitCode(v.level);
     if (code != 0) std::exit(code);

@@ -1,0 +1,128 @@
+// TrackAndSolveController (track_and_solve.h).
+#include "pipeline/track_and_solve.h"
+
+#include <filesystem>
+#include <sstream>
+#include <utility>
+
+#include "core/shot.h"
+#include "exports/nuke_chan.h"
+#include "solver/outputs.h"
+
+namespace pt::pipeline {
+
+namespace fs = std::filesystem;
+
+TrackAndSolveController::TrackAndSolveController(TrackAndSolveOptions options)
+    : options_(std::move(options)) {}
+
+void TrackAndSolveController::Note(const std::string& line) const {
+  if (options_.note) options_.note(line);
+}
+
+void TrackAndSolveController::Progress(const std::string& line) const {
+  if (options_.progress) options_.progress(line);
+}
+
+Status TrackAndSolveController::PrepareOutput() {
+  // The output folder before any work (issue 15).
+  return PrepareOutputFolder(options_.out_dir);
+}
+
+bool TrackAndSolveController::NeedsTracking() const {
+  return options_.solve.tracks_path.empty() &&
+         !fs::exists(ShotPath(options_.shot_dir, "tracks.csv")) &&
+         fs::is_directory(ShotPath(options_.shot_dir, "images"));
+}
+
+Status TrackAndSolveController::TrackImages() {
+  // No tracks yet: track the images first, with the tracker's defaults.
+  std::error_code ec;
+  fs::create_directories(options_.out_dir, ec);
+  if (ec) return Status::Fail(options_.out_dir + ": cannot create: " + ec.message());
+  options_.solve.tracks_path = (fs::path(options_.out_dir) / "tracks.csv").string();
+  Note("solve: " + ShotPath(options_.shot_dir, "tracks.csv") + " not found: tracking " +
+       ShotPath(options_.shot_dir, "images") + " into " + options_.solve.tracks_path);
+  auto tr = tracker::TrackShot(options_.shot_dir, options_.track, options_.track_progress);
+  if (!tr.ok()) return Status::Fail(tr.error());
+  for (const auto& w : tr->warnings) Note("track: warning: " + w);
+  const Status ts = tracker::WriteTracksCsv(options_.solve.tracks_path, tr->observations);
+  if (!ts.ok()) return ts;
+  Note("solve: tracked " + std::to_string(tr->stats.tracks) + " tracks, " +
+       std::to_string(tr->stats.observations) + " observations");
+  result_.tracked = true;
+  result_.tracking = tr->stats;
+  first_pass_ = std::move(tr->observations);
+  return Status::Ok();
+}
+
+Status TrackAndSolveController::Solve() {
+  result_.input = SolverInput();
+  auto res = SolveShot(options_.shot_dir, options_.solve, &result_.input);
+  if (!res.ok()) return Status::Fail(res.error());
+  result_.solve = std::move(res.value());
+  result_.tracks_path = options_.solve.tracks_path;
+  return Status::Ok();
+}
+
+Status TrackAndSolveController::WriteFirstPass() {
+  const std::string first_dir = (fs::path(options_.out_dir) / "first_pass").string();
+  const Status st = WriteSolveOutputs(first_dir, result_.input, result_.solve, options_.solve);
+  if (!st.ok()) return st;
+  result_.first_solve_rms_px = result_.solve.rms_px;
+  result_.first_solve_points = result_.solve.landmarks;
+  std::ostringstream m;
+  m << "solve: first solve: reprojection RMS " << result_.solve.rms_px << " px, "
+    << result_.solve.landmarks << " points -> " << first_dir << "; second tracking pass with it";
+  Progress(m.str());
+  return Status::Ok();
+}
+
+Status TrackAndSolveController::SecondPass() {
+  // Re-find the features with the first solve, as written (track_and_solve.h).
+  auto solved = tracker::ReadSolvedScene((fs::path(options_.out_dir) / "first_pass").string());
+  if (!solved.ok()) return Status::Fail(solved.error());
+  auto sp = tracker::SecondPass(options_.shot_dir, first_pass_, *solved, options_.track,
+                                options_.second_pass_options, options_.second_pass_progress);
+  if (!sp.ok()) return Status::Fail(sp.error());
+  for (const auto& w : sp->warnings) Note("track: warning: " + w);
+  options_.solve.tracks_path = (fs::path(options_.out_dir) / "tracks_second_pass.csv").string();
+  const Status ts = tracker::WriteTracksCsv(options_.solve.tracks_path, sp->observations);
+  if (!ts.ok()) return ts;
+  Progress("solve: second pass: " + tracker::SecondPassSummary(sp->stats) + " -> " +
+           options_.solve.tracks_path + "; solving again");
+  result_.second_pass = sp->stats;
+  return Status::Ok();
+}
+
+Status TrackAndSolveController::WriteOutputs() {
+  // camera.csv, points.csv, report.json and nuke.chan as one set: all
+  // renamed into place when all are written (issue 15).
+  OutputSet set(options_.out_dir);
+  const Status st = WriteSolveOutputsTo(&set, result_.input, result_.solve, options_.solve);
+  if (!st.ok()) return st;
+  const Status cs =
+      ExportNukeChan(options_.shot_dir, set.TempPath("camera.csv"), set.TempPath("nuke.chan"));
+  if (!cs.ok()) return cs;
+  return set.Commit();
+}
+
+Result<TrackAndSolveResult> TrackAndSolveController::Run() {
+  Status s = PrepareOutput();
+  if (s.ok() && NeedsTracking()) s = TrackImages();
+  if (s.ok()) s = Solve();
+  if (s.ok() && result_.tracked && options_.second_pass) {
+    s = WriteFirstPass();
+    if (s.ok()) s = SecondPass();
+    if (s.ok()) s = Solve();
+  }
+  if (s.ok()) s = WriteOutputs();
+  if (!s.ok()) return Result<TrackAndSolveResult>::Fail(s.error());
+  return std::move(result_);
+}
+
+Result<TrackAndSolveResult> TrackAndSolve(const TrackAndSolveOptions& options) {
+  return TrackAndSolveController(options).Run();
+}
+
+}  // namespace pt::pipeline

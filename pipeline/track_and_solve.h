@@ -1,0 +1,108 @@
+// The solve job end to end, as a library (`pupiltrack solve` is a thin
+// front end over it; ../shared/DESIGN.md "pipeline"):
+//
+//   PrepareOutput  OUT usable before any work (solver/outputs.h)
+//   TrackImages    only when the shot has images/ and no tracks.csv and no
+//                  --tracks was given: the tracker's defaults ->
+//                  OUT/tracks.csv (tracker/tracker.h)
+//   Solve          the solve of those tracks (solver/solve.h SolveShot)
+//   and, when TrackImages ran and options.second_pass:
+//   WriteFirstPass the first solve -> OUT/first_pass/ (camera.csv,
+//                  points.csv, report.json; committed as a set)
+//   SecondPass     features re-found with that solve, read back from
+//                  OUT/first_pass/ (tracker/second_pass.h) ->
+//                  OUT/tracks_second_pass.csv
+//   Solve          again, of those tracks
+//   WriteOutputs   OUT/camera.csv, points.csv, report.json and nuke.chan as
+//                  one set: written under temporary names, renamed into
+//                  place when all four are complete (OutputSet); nuke.chan
+//                  from the temporary camera.csv (exports/nuke_chan.h), so
+//                  it is what `pupiltrack export` writes from the solve.
+//
+// Each stage is a method of TrackAndSolveController; Run() is the chain.
+// Between the passes the solve reads its tracks from the file the stage
+// before wrote, and the second pass reads the first solve from
+// OUT/first_pass/: the written files round their values (4 decimals for
+// pixels, 10 for metres), and reading them back is what makes the second
+// pass and the re-solve see exactly what a user re-running them from the
+// files would (`pupiltrack track --second-pass`, `pupiltrack solve
+// --tracks`). SolveShot also loads the shot's lens and inertial files again
+// for the re-solve (a few milliseconds on a shot of hundreds of frames).
+//
+// Never reads truth/. Deterministic as the solve is (SolveOptions).
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "core/result.h"
+#include "solver/solve.h"
+#include "tracker/second_pass.h"
+#include "tracker/tracker.h"
+
+namespace pt::pipeline {
+
+struct TrackAndSolveOptions {
+  std::string shot_dir;  // SHOT: shot.json, frames.csv, lens files, kdi.bin, tracks.csv or images/
+  std::string out_dir;   // OUT, created if needed
+  // The solve's options; solve.tracks_path: the tracks to solve (--tracks;
+  // empty: SHOT/tracks.csv, or the shot is tracked when it has none).
+  // solve.progress: the solve's progress lines.
+  SolveOptions solve;
+  // Tracking when the shot has no tracks (the tracker's defaults).
+  tracker::TrackOptions track;
+  // After a solve of tracks this job tracked: the second tracking pass and
+  // the re-solve (false: --single-pass, the first solve is the result).
+  bool second_pass = true;
+  tracker::SecondPassOptions second_pass_options;
+  // Lines for the user, without the newline ("solve: ...", "track:
+  // warning: ..."): `note` always (the CLI prints them even with --quiet),
+  // `progress` for the first solve's and the second pass's summaries (the
+  // CLI leaves it empty with --quiet). Empty functions print nothing.
+  std::function<void(const std::string&)> note, progress;
+  // Frame progress of the tracking passes (the CLI's FrameProgress).
+  tracker::TrackProgressFn track_progress, second_pass_progress;
+};
+
+struct TrackAndSolveResult {
+  SolverInput input;   // the final solve's input
+  SolveResult solve;   // the final solve (its verdict is the job's)
+  bool tracked = false;              // TrackImages ran: OUT/tracks.csv
+  std::string tracks_path;           // the tracks the final solve read
+  std::optional<tracker::TrackingStats> tracking;
+  // The second pass, when it ran (OUT/tracks_second_pass.csv, OUT/first_pass/).
+  std::optional<tracker::SecondPassStats> second_pass;
+  double first_solve_rms_px = 0;  // the first solve's reprojection RMS (px) and points
+  int first_solve_points = 0;
+};
+
+class TrackAndSolveController {
+ public:
+  explicit TrackAndSolveController(TrackAndSolveOptions options);
+
+  // The chain (file comment). Errors name the file; nothing is left in OUT
+  // under a final name by a stage that failed (OutputSet).
+  Result<TrackAndSolveResult> Run();
+
+ private:
+  Status PrepareOutput();
+  bool NeedsTracking() const;
+  Status TrackImages();
+  Status Solve();
+  Status WriteFirstPass();
+  Status SecondPass();
+  Status WriteOutputs();
+
+  void Note(const std::string& line) const;
+  void Progress(const std::string& line) const;
+
+  TrackAndSolveOptions options_;
+  TrackAndSolveResult result_;
+  std::vector<tracker::TrackObservation> first_pass_;  // TrackImages' observations
+};
+
+// TrackAndSolveController(options).Run().
+Result<TrackAndSolveResult> TrackAndSolve(const TrackAndSolveOptions& options);
+
+}  // namespace pt::pipeline

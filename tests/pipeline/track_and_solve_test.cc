@@ -1,0 +1,194 @@
+// The solve job as a library (pipeline/track_and_solve.h): its stages in
+// order on a small rendered synthetic shot (640 x 360, 36 frames of the
+// handheld scenario): tracked, solved, re-found, solved again, the outputs
+// written as one set; a single pass; a given tracks.csv; the errors before
+// any work. The figures of the chain are the CLI's tests'
+// (tracker/pipeline, cli/solve_verdict): here, what each stage leaves.
+#include "pipeline/track_and_solve.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "datasets_synth/render.h"
+#include "datasets_synth/synth.h"
+#include "exports/nuke_chan.h"
+#include "solver/shot_input.h"
+
+namespace pt::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kScratch = fs::path(PT_BINARY_DIR) / "test_scratch" / "pipeline_track_and_solve";
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// The rendered shot (made once), with its generated tracks.csv kept as
+// given_tracks.csv and removed from the shot, so that the job tracks it.
+const fs::path& Shot() {
+  static const fs::path dir = [] {
+    const fs::path d = kScratch / "shot";
+    if (!fs::exists(d / "images" / "frame_001036.png")) {
+      fs::remove_all(d);
+      synth::SynthOptions o;
+      o.scenario = "handheld";
+      o.seed = 3;
+      o.frames = 36;
+      o.width = 640;
+      o.height = 360;
+      o.pixel_pitch_mm = 3 * 0.0165;
+      auto shot = synth::BuildSynthShot(o);
+      if (!shot.ok()) throw std::runtime_error(shot.error());
+      if (!synth::WriteSynthShot(d.string(), *shot).ok()) throw std::runtime_error("write");
+      synth::RenderOptions r;
+      r.seed = o.seed;
+      if (!synth::RenderShotImages(*shot, shot->scene, r, d.string()).ok()) {
+        throw std::runtime_error("render");
+      }
+      fs::rename(d / "tracks.csv", d / "given_tracks.csv");
+    }
+    return d;
+  }();
+  return dir;
+}
+
+TrackAndSolveOptions Options(const std::string& out, std::vector<std::string>* lines) {
+  TrackAndSolveOptions o;
+  o.shot_dir = Shot().string();
+  o.out_dir = (kScratch / out).string();
+  fs::remove_all(o.out_dir);
+  o.solve.num_threads = 2;
+  o.note = [lines](const std::string& m) { lines->push_back(m); };
+  o.progress = o.note;
+  return o;
+}
+
+bool Has(const std::vector<std::string>& lines, const std::string& text) {
+  for (const auto& l : lines)
+    if (l.find(text) != std::string::npos) return true;
+  return false;
+}
+
+// No temporary or marker file left in `dir` (the set was committed).
+void ExpectCommitted(const fs::path& dir) {
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    EXPECT_EQ(name.find(".partial"), std::string::npos) << e.path();
+    EXPECT_NE(name, ".pupiltrack_incomplete") << dir;
+  }
+}
+
+TEST(TrackAndSolve, ImagesAreTrackedSolvedReFoundAndSolvedAgain) {
+  std::vector<std::string> lines;
+  const TrackAndSolveOptions o = Options("two_pass", &lines);
+  auto r = TrackAndSolve(o);
+  ASSERT_TRUE(r.ok()) << r.error();
+  const fs::path out(o.out_dir);
+  // TrackImages -> OUT/tracks.csv; the first solve -> OUT/first_pass/.
+  EXPECT_TRUE(r->tracked);
+  ASSERT_TRUE(r->tracking.has_value());
+  EXPECT_GT(r->tracking->observations, 1000);
+  EXPECT_TRUE(Has(lines, "not found: tracking " + (Shot() / "images").string()));
+  EXPECT_TRUE(Has(lines, "solve: tracked " + std::to_string(r->tracking->tracks) + " tracks"));
+  ASSERT_TRUE(fs::exists(out / "tracks.csv"));
+  for (const char* f : {"camera.csv", "points.csv", "report.json"}) {
+    EXPECT_TRUE(fs::exists(out / "first_pass" / f)) << f;
+  }
+  ExpectCommitted(out / "first_pass");
+  EXPECT_GT(r->first_solve_points, 0);
+  EXPECT_TRUE(Has(lines, "solve: first solve: reprojection RMS"));
+  // SecondPass -> OUT/tracks_second_pass.csv, which the final solve read.
+  ASSERT_TRUE(r->second_pass.has_value());
+  EXPECT_GT(r->second_pass->refound_written, 0);
+  EXPECT_EQ(r->tracks_path, (out / "tracks_second_pass.csv").string());
+  EXPECT_TRUE(Has(lines, "solve: second pass: "));
+  SolverInputOptions io;
+  io.tracks_path = r->tracks_path;
+  auto again = LoadSolverInput(o.shot_dir, io);
+  ASSERT_TRUE(again.ok()) << again.error();
+  EXPECT_EQ(again->observations.size(), r->input.observations.size());
+  EXPECT_EQ(again->track_ids, r->input.track_ids);
+  // WriteOutputs: the set, and nuke.chan as exporting the written camera.csv.
+  for (const char* f : {"camera.csv", "points.csv", "report.json", "nuke.chan"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  ExpectCommitted(out);
+  const fs::path chan = kScratch / "two_pass_export.chan";
+  ASSERT_TRUE(ExportNukeChan(o.shot_dir, (out / "camera.csv").string(), chan.string()).ok());
+  EXPECT_EQ(Slurp(chan), Slurp(out / "nuke.chan"));
+  std::ifstream rep(out / "report.json");
+  const nlohmann::json j = nlohmann::json::parse(rep);
+  EXPECT_EQ(j["verdict"]["level"], VerdictName(r->solve.verdict.level));
+  EXPECT_EQ(j["residuals"]["inliers"], r->solve.inliers);
+}
+
+TEST(TrackAndSolve, SinglePassStopsAfterTheFirstSolve) {
+  std::vector<std::string> lines;
+  TrackAndSolveOptions o = Options("single_pass", &lines);
+  o.second_pass = false;
+  auto r = TrackAndSolve(o);
+  ASSERT_TRUE(r.ok()) << r.error();
+  const fs::path out(o.out_dir);
+  EXPECT_TRUE(r->tracked);
+  EXPECT_FALSE(r->second_pass.has_value());
+  EXPECT_EQ(r->tracks_path, (out / "tracks.csv").string());
+  EXPECT_FALSE(fs::exists(out / "first_pass"));
+  EXPECT_FALSE(fs::exists(out / "tracks_second_pass.csv"));
+  EXPECT_FALSE(Has(lines, "first solve"));
+  for (const char* f : {"tracks.csv", "camera.csv", "points.csv", "report.json", "nuke.chan"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  ExpectCommitted(out);
+}
+
+TEST(TrackAndSolve, GivenTracksAreSolvedOnceAndNotTracked) {
+  std::vector<std::string> lines;
+  TrackAndSolveOptions o = Options("given_tracks", &lines);
+  o.solve.tracks_path = (Shot() / "given_tracks.csv").string();
+  o.solve.compute_covariance = false;
+  auto r = TrackAndSolve(o);
+  ASSERT_TRUE(r.ok()) << r.error();
+  EXPECT_FALSE(r->tracked);
+  EXPECT_FALSE(r->tracking.has_value());
+  EXPECT_FALSE(r->second_pass.has_value());
+  EXPECT_EQ(r->tracks_path, o.solve.tracks_path);
+  EXPECT_TRUE(lines.empty()) << lines.front();
+  EXPECT_FALSE(fs::exists(fs::path(o.out_dir) / "tracks.csv"));
+  EXPECT_TRUE(fs::exists(fs::path(o.out_dir) / "nuke.chan"));
+}
+
+TEST(TrackAndSolve, AnOutputFolderThatIsAFileFailsBeforeAnyWork) {
+  std::vector<std::string> lines;
+  TrackAndSolveOptions o = Options("a_file", &lines);
+  fs::create_directories(kScratch);
+  std::ofstream(o.out_dir) << "not a folder\n";
+  auto r = TrackAndSolve(o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().find(o.out_dir), std::string::npos) << r.error();
+  EXPECT_TRUE(lines.empty());  // nothing tracked
+  fs::remove(o.out_dir);
+}
+
+TEST(TrackAndSolve, AMissingTracksFileIsAnErrorNamingIt) {
+  std::vector<std::string> lines;
+  TrackAndSolveOptions o = Options("missing_tracks", &lines);
+  o.solve.tracks_path = (kScratch / "no_such_tracks.csv").string();
+  auto r = TrackAndSolve(o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().find(o.solve.tracks_path), std::string::npos) << r.error();
+  EXPECT_FALSE(fs::exists(fs::path(o.out_dir) / "camera.csv"));
+}
+
+}  // namespace
+}  // namespace pt::pipeline
