@@ -79,7 +79,7 @@ struct KernelArgs {
 struct KernelOut {
   double R[12];  // dR
   double dv[4], dp[4];
-  double T;       // sum of the step lengths, s
+  double T;         // sum of the step lengths, s
   double J[5][12];  // dR_dbg, dv_dba, dv_dbg, dp_dba, dp_dbg
   double cov[81];   // [dtheta, dv, dp], column-major (only if Cov)
   int steps;

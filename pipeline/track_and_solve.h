@@ -66,10 +66,10 @@ struct TrackAndSolveOptions {
 };
 
 struct TrackAndSolveResult {
-  SolverInput input;   // the final solve's input
-  SolveResult solve;   // the final solve (its verdict is the job's)
-  bool tracked = false;              // TrackImages ran: OUT/tracks.csv
-  std::string tracks_path;           // the tracks the final solve read
+  SolverInput input;        // the final solve's input
+  SolveResult solve;        // the final solve (its verdict is the job's)
+  bool tracked = false;     // TrackImages ran: OUT/tracks.csv
+  std::string tracks_path;  // the tracks the final solve read
   std::optional<tracker::TrackingStats> tracking;
   // The second pass, when it ran (OUT/tracks_second_pass.csv, OUT/first_pass/).
   std::optional<tracker::SecondPassStats> second_pass;

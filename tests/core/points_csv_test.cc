@@ -24,21 +24,15 @@ TEST(PointsCsv, ReadsTheRows) {
 
 TEST(PointsCsv, BadRowsNameTheFileAndLine) {
   const std::string dir = testing::ScratchDir("points_csv_bad");
-  struct Bad {
-    std::string name, text, says;
-  };
-  for (const Bad& b : std::vector<Bad>{
-           {"nonfinite", "point,x,y,z\n1,0,nan,0\n", "line 2, column y: 'nan' is not finite"},
-           {"id", "point,x,y,z\n1,0,0,0\nx,0,0,0\n", "line 3, column point: 'x' is not an integer"},
-           {"twice", "point,x,y,z\n1,0,0,0\n2,0,0,0\n1,1,1,1\n", "line 4: point 1 appears twice"},
-           {"header", "point,x,y\n1,0,0\n", "line 1: header lacks required column 'z'"},
-       }) {
-    const std::string path = testing::WriteFile(dir, b.name + ".csv", b.text);
-    auto r = ReadPointsCsv(path);
-    ASSERT_FALSE(r.ok()) << b.name;
-    EXPECT_NE(r.error().find(path), std::string::npos) << r.error();
-    EXPECT_NE(r.error().find(b.says), std::string::npos) << b.name << ": " << r.error();
-  }
+  testing::ExpectErrorsNameFileAndLine(
+      dir,
+      {
+          {"nonfinite", "point,x,y,z\n1,0,nan,0\n", "line 2, column y: 'nan' is not finite"},
+          {"id", "point,x,y,z\n1,0,0,0\nx,0,0,0\n", "line 3, column point: 'x' is not an integer"},
+          {"twice", "point,x,y,z\n1,0,0,0\n2,0,0,0\n1,1,1,1\n", "line 4: point 1 appears twice"},
+          {"header", "point,x,y\n1,0,0\n", "line 1: header lacks required column 'z'"},
+      },
+      [](const std::string& path) { return ReadPointsCsv(path); });
 }
 
 }  // namespace

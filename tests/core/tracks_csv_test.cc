@@ -37,24 +37,19 @@ TEST(TracksCsv, ReadsTheRowsWithTheirLines) {
 
 TEST(TracksCsv, BadRowsNameTheFileAndLine) {
   const std::string dir = testing::ScratchDir("tracks_csv_bad");
-  struct Bad {
-    std::string name, text, says;
-  };
-  for (const Bad& b : std::vector<Bad>{
-           {"nonfinite", kHead + "1001,1,inf,2\n", "line 2, column u: 'inf' is not finite"},
-           {"notanumber", kHead + "1001,1,1,2\n1001,2,1,v\n", "line 3, column v: 'v' is not a number"},
-           {"track", kHead + "1001,1.5,1,2\n", "line 2, column track: '1.5' is not an integer"},
-           {"short", kHead + "1001,1,1\n", "line 2: 3 fields, header has 4"},
-           {"header", "frame,id,u,v\n1001,1,1,2\n", "line 1: header lacks required column 'track'"},
-           {"duplicate", kHead + "1001,1,1,2\n1002,1,1,2\n1001,1,3,4\n",
-            "line 4: frame 1001, track 1 already given at line 2"},
-       }) {
-    const std::string path = testing::WriteFile(dir, b.name + ".csv", b.text);
-    auto r = ReadTracksCsv(path);
-    ASSERT_FALSE(r.ok()) << b.name;
-    EXPECT_NE(r.error().find(path), std::string::npos) << r.error();
-    EXPECT_NE(r.error().find(b.says), std::string::npos) << b.name << ": " << r.error();
-  }
+  testing::ExpectErrorsNameFileAndLine(
+      dir,
+      {
+          {"nonfinite", kHead + "1001,1,inf,2\n", "line 2, column u: 'inf' is not finite"},
+          {"notanumber", kHead + "1001,1,1,2\n1001,2,1,v\n",
+           "line 3, column v: 'v' is not a number"},
+          {"track", kHead + "1001,1.5,1,2\n", "line 2, column track: '1.5' is not an integer"},
+          {"short", kHead + "1001,1,1\n", "line 2: 3 fields, header has 4"},
+          {"header", "frame,id,u,v\n1001,1,1,2\n", "line 1: header lacks required column 'track'"},
+          {"duplicate", kHead + "1001,1,1,2\n1002,1,1,2\n1001,1,3,4\n",
+           "line 4: frame 1001, track 1 already given at line 2"},
+      },
+      [](const std::string& path) { return ReadTracksCsv(path); });
 }
 
 TEST(TracksCsv, FarOutsideTheImageIsAnErrorOnlyWithTheImageSize) {
