@@ -13,6 +13,19 @@ namespace pt::pipeline {
 
 namespace fs = std::filesystem;
 
+bool TrackAndSolveOptions::Check(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (shot_dir.empty()) return fail("track and solve: no shot folder");
+  if (out_dir.empty()) return fail("track and solve: no output folder");
+  std::string w;
+  if (!track.Check(&w)) return fail("track options: " + w);
+  if (!second_pass_options.Check(&w)) return fail(w);
+  return true;
+}
+
 TrackAndSolveController::TrackAndSolveController(TrackAndSolveOptions options)
     : options_(std::move(options)) {}
 
@@ -108,6 +121,8 @@ Status TrackAndSolveController::WriteOutputs() {
 }
 
 Result<TrackAndSolveResult> TrackAndSolveController::Run() {
+  std::string why;
+  if (!options_.Check(&why)) return Result<TrackAndSolveResult>::Fail(why);
   Status s = PrepareOutput();
   if (s.ok() && NeedsTracking()) s = TrackImages();
   if (s.ok()) s = Solve();

@@ -63,6 +63,10 @@ struct TrackAndSolveOptions {
   std::function<void(const std::string&)> note, progress;
   // Frame progress of the tracking passes (the CLI's FrameProgress).
   tracker::TrackProgressFn track_progress, second_pass_progress;
+
+  // shot_dir and out_dir given, track and second_pass_options valid (their
+  // own Check); false with the reason in *why.
+  bool Check(std::string* why = nullptr) const;
 };
 
 struct TrackAndSolveResult {
@@ -81,8 +85,9 @@ class TrackAndSolveController {
  public:
   explicit TrackAndSolveController(TrackAndSolveOptions options);
 
-  // The chain (file comment). Errors name the file; nothing is left in OUT
-  // under a final name by a stage that failed (OutputSet).
+  // The chain (file comment), after options.Check(). Errors name the file;
+  // nothing is left in OUT under a final name by a stage that failed
+  // (OutputSet).
   Result<TrackAndSolveResult> Run();
 
  private:

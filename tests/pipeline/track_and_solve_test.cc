@@ -180,6 +180,24 @@ TEST(TrackAndSolve, AnOutputFolderThatIsAFileFailsBeforeAnyWork) {
   fs::remove(o.out_dir);
 }
 
+TEST(TrackAndSolve, InvalidOptionsFailBeforeAnyWork) {
+  std::vector<std::string> lines;
+  TrackAndSolveOptions o = Options("invalid", &lines);
+  std::string why;
+  EXPECT_TRUE(o.Check(&why)) << why;
+  o.second_pass_options.min_ncc = 2;
+  EXPECT_FALSE(o.Check(&why));
+  EXPECT_NE(why.find("min_ncc"), std::string::npos) << why;
+  auto r = TrackAndSolve(o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error(), why);
+  EXPECT_FALSE(fs::exists(o.out_dir));  // not even created
+  o = Options("invalid", &lines);
+  o.out_dir.clear();
+  EXPECT_FALSE(o.Check(&why));
+  EXPECT_NE(why.find("no output folder"), std::string::npos) << why;
+}
+
 TEST(TrackAndSolve, AMissingTracksFileIsAnErrorNamingIt) {
   std::vector<std::string> lines;
   TrackAndSolveOptions o = Options("missing_tracks", &lines);
