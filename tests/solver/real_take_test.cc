@@ -35,52 +35,31 @@
 #include "solver/solve.h"
 #include "tests/solver/consistency_util.h"
 #include "tests/solver/solver_test_util.h"
+#include "tests/solver/synth_solve_util.h"
 
 namespace pt {
 namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
 
-struct Take {
-  std::string shot, out;
-  SolverInput input;
-  SolveResult result;
-  eval::EvalResult ev, ev_sim;
-  TrajectoryScore rig;
-  nlohmann::json params;
+struct Take : SolvedSynth {
+  eval::EvalResult ev_sim;  // a similarity alignment
+  TrajectoryScore rig;      // one constant rotation removed
 };
 
 Take SolveRealTake(const std::string& scenario) {
-  Take t;
   const std::string dir = std::string(PT_BINARY_DIR) + "/test_scratch/solver_real_take_" + scenario;
-  t.shot = dir + "/shot";
-  t.out = dir + "/out";
-  if (!std::filesystem::exists(t.shot + "/truth/params.json")) {
-    synth::SynthOptions so;
-    so.scenario = scenario;
-    so.seed = 1;
-    so.UseRealTake();
-    std::filesystem::remove_all(t.shot);
-    const Status gs = synth::GenerateSynthShot(so, t.shot);
-    if (!gs.ok()) throw std::runtime_error(gs.error());
-  }
-  std::ifstream pf(t.shot + "/truth/params.json");
-  t.params = nlohmann::json::parse(pf);
+  synth::SynthOptions so;
+  so.scenario = scenario;
+  so.seed = 1;
+  so.UseRealTake();
   SolveOptions opt;
   opt.num_threads = 2;
-  auto r = SolveShot(t.shot, opt, &t.input);
-  if (!r.ok()) throw std::runtime_error(r.error());
-  t.result = r.value();
-  const Status ws = WriteSolveOutputs(t.out, t.input, t.result, opt);
-  if (!ws.ok()) throw std::runtime_error(ws.error());
-  auto ev = eval::EvaluateSolve(t.shot, t.out, eval::EvalOptions{});
-  if (!ev.ok()) throw std::runtime_error(ev.error());
-  t.ev = ev.value();
+  Take t;
+  static_cast<SolvedSynth&>(t) = SolveSynth(so, opt, dir + "/shot", dir + "/out");
   eval::EvalOptions sim;
-  sim.mode = eval::EvalMode::kVisionOnly;  // a similarity alignment
-  auto es = eval::EvaluateSolve(t.shot, t.out, sim);
-  if (!es.ok()) throw std::runtime_error(es.error());
-  t.ev_sim = es.value();
+  sim.mode = eval::EvalMode::kVisionOnly;
+  t.ev_sim = Score(t, sim);
   auto est = ReadCameraCsv(t.out + "/camera.csv");
   auto truth = ReadCameraCsv(t.shot + "/truth/camera.csv");
   if (!est.ok() || !truth.ok()) throw std::runtime_error("camera.csv");

@@ -45,19 +45,15 @@
 #include "solver/solve.h"
 #include "tests/solver/solver_test_util.h"
 #include "tests/solver/consistency_util.h"
+#include "tests/solver/synth_solve_util.h"
 
 namespace pt {
 namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
 
-struct Solved {
-  std::string shot, out;
-  SolverInput input;
-  SolveResult result;
-  eval::EvalResult ev;      // eval's default alignment (yaw from the positions)
+struct Solved : SolvedSynth {
   eval::EvalResult ev_rot;  // yaw from the rotations (the rotation figures)
-  nlohmann::json params;
 };
 
 std::string ScratchDir(const std::string& name) {
@@ -72,38 +68,22 @@ const Solved& SolveScenario(const std::string& scenario, int frames, const std::
   auto it = cache.find(key);
   if (it != cache.end()) return *it->second;
   auto s = std::make_unique<Solved>();
-  s->shot = ScratchDir(scenario + "_" + std::to_string(frames)) + "/shot";
-  s->out = ScratchDir(key) + "/out";
-  if (!std::filesystem::exists(s->shot + "/truth/params.json")) {
-    synth::SynthOptions so;
-    so.scenario = scenario;
-    so.seed = 1;
-    so.frames = frames;
-    std::filesystem::remove_all(s->shot);
-    const Status gs = synth::GenerateSynthShot(so, s->shot);
-    if (!gs.ok()) throw std::runtime_error(gs.error());
-  }
-  std::ifstream pf(s->shot + "/truth/params.json");
-  s->params = nlohmann::json::parse(pf);
+  synth::SynthOptions so;
+  so.scenario = scenario;
+  so.seed = 1;
+  so.frames = frames;
   SolveOptions opt;
   opt.num_threads = 2;
   if (flag == "no-pupil-shift") opt.pupil_shift = false;
   if (flag == "fixed-focus") opt.fixed_focus = true;
   if (flag == "keyframes3") opt.keyframe_stride = 3;
   if (flag == "no-imu") opt.use_imu = false;
-  auto r = SolveShot(s->shot, opt, &s->input);
-  if (!r.ok()) throw std::runtime_error(r.error());
-  s->result = r.value();
-  const Status ws = WriteSolveOutputs(s->out, s->input, s->result, opt);
-  if (!ws.ok()) throw std::runtime_error(ws.error());
-  auto ev = eval::EvaluateSolve(s->shot, s->out, eval::EvalOptions{});
-  if (!ev.ok()) throw std::runtime_error(ev.error());
-  s->ev = ev.value();
+  static_cast<SolvedSynth&>(*s) =
+      SolveSynth(so, opt, ScratchDir(scenario + "_" + std::to_string(frames)) + "/shot",
+                 ScratchDir(key) + "/out");
   eval::EvalOptions rot_opt;
   rot_opt.min_spread_m = 1e9;  // AlignAndScore then takes the yaw from the rotations
-  auto ev_rot = eval::EvaluateSolve(s->shot, s->out, rot_opt);
-  if (!ev_rot.ok()) throw std::runtime_error(ev_rot.error());
-  s->ev_rot = ev_rot.value();
+  s->ev_rot = Score(*s, rot_opt);
   std::cerr << key << ": RMS " << s->result.rms_px << " px, position RMSE "
             << s->ev.position_rmse_m * 1e3 << " mm (path " << s->ev.path_length_m
             << " m), rotation RMSE " << s->ev.rotation_rmse_deg << " deg (yaw from rotations "
