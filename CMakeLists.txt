@@ -36,7 +36,19 @@ find_package(Ceres 2.1 REQUIRED)
 # found one by one (cmake/pupiltrack.cmake defines OpenCV::<module> targets).
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(OpenEXR REQUIRED)
+# OpenEXR brings Imath. Debian 12's libimath-dev lists the Python bindings of
+# python3-imath among its targets and, without that package, prints a block
+# about the missing file at every configure: harmless (nothing here uses the
+# bindings), so the status lines of this one find_package are not shown unless
+# the user asks for them (`cmake --log-level=STATUS` or a CMAKE_MESSAGE_LOG_LEVEL
+# of their own). Warnings and errors still show.
+if(NOT DEFINED CMAKE_MESSAGE_LOG_LEVEL)
+  set(CMAKE_MESSAGE_LOG_LEVEL NOTICE)
+  find_package(OpenEXR REQUIRED)
+  unset(CMAKE_MESSAGE_LOG_LEVEL)
+else()
+  find_package(OpenEXR REQUIRED)
+endif()
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)

@@ -27,7 +27,9 @@ function(pt_find_opencv)
         INTERFACE_INCLUDE_DIRECTORIES "${PT_OPENCV_INCLUDE_DIR}")
     endif()
   endforeach()
-  message(STATUS "OpenCV modules: ${ARGN} (headers in ${PT_OPENCV_INCLUDE_DIR})")
+  # Quiet when found (`cmake --log-level=VERBOSE` shows it); a missing module
+  # stops the configure with find_library's error.
+  message(VERBOSE "OpenCV modules: ${ARGN} (headers in ${PT_OPENCV_INCLUDE_DIR})")
 endfunction()
 
 # pt_module_library(TARGET PUBLIC_LIBS... [PRIVATE libs...]): a static library of

@@ -6,3 +6,10 @@ foreach(t ${cli_tests})
   string(REGEX REPLACE "_test$" "" n ${n})
   add_dependencies(test_cli_${n} pupiltrack)
 endforeach()
+# The configure step is quiet when nothing is wrong (tests/cli/configure_quiet.cmake;
+# a fresh configure, a few seconds, no build).
+add_test(NAME cli/configure_quiet
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DSCRATCH_DIR=${CMAKE_BINARY_DIR}/test_scratch/configure_quiet
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/configure_quiet.cmake)
+set_tests_properties(cli/configure_quiet PROPERTIES TIMEOUT 120)
