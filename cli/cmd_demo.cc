@@ -166,8 +166,8 @@ void RunDemo(const DemoOptions& o) {
 
 void SetupDemo(CLI::App& app) {
   auto opts = std::make_shared<DemoOptions>();
-  auto* sub = app.add_subcommand(
-      "demo",
+  auto* sub = pt::cli::AddCommand(
+      app, "demo", "The main job on a built-in default: synthetic shot, solve, score",
       "Run the main job on a built-in default: generate a synthetic handheld shot (48\n"
       "frames, known truth), solve it with the visual-inertial bundle adjustment, score\n"
       "the solve against the truth (as pupiltrack eval) and print the figures against\n"

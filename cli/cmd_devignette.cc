@@ -24,8 +24,8 @@ struct DevignetteArgs {
 
 void Setup(CLI::App& app) {
   auto args = std::make_shared<DevignetteArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "devignette",
+  CLI::App* cmd = pt::cli::AddCommand(
+      app, "devignette", "Flat-field a plate frame by the lens's vignetting",
       "Flat-field a plate frame: divide every colour sample by the lens's vignetting v\n"
       "at that pixel (seed sections 8-10; the frame's focus gives the lens centre, its\n"
       "T-stop the iris), leaving alpha unchanged. IN is an 8- or 16-bit PNG (grey, RGB,\n"

@@ -16,8 +16,8 @@ struct EvalArgs {
 
 void Setup(CLI::App& app) {
   auto args = std::make_shared<EvalArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "eval",
+  CLI::App* cmd = pt::cli::AddCommand(
+      app, "eval", "Score a solve against a synthetic shot's truth",
       "Score a solve against a synthetic shot's truth: SOLVE_DIR/camera.csv against\n"
       "SHOT/truth/camera.csv on common frames, after aligning what the solve leaves free\n"
       "(yaw + translation for IMU-aided solves, a similarity for vision-only ones; the mode\n"

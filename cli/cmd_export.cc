@@ -16,8 +16,8 @@ struct ExportArgs {
 
 void Setup(CLI::App& app) {
   auto args = std::make_shared<ExportArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "export",
+  CLI::App* cmd = pt::cli::AddCommand(
+      app, "export", "Write the solved camera for other tools (Nuke .chan)",
       "Write a solve's camera for other tools (FORMATS.md: exports named by their tool).\n"
       "Nuke: SOLVE_DIR/nuke.chan, one line per solved frame: frame tx ty tz rx ry rz vfov,\n"
       "Nuke's y-up world, metres, degrees, rot_order ZXY, vfov = vertical field of view at\n"

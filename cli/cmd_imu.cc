@@ -17,8 +17,8 @@ struct ImuArgs {
 
 void Setup(CLI::App& app) {
   auto args = std::make_shared<ImuArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "imu",
+  CLI::App* cmd = pt::cli::AddCommand(
+      app, "imu", "Decode a shot's inertial stream: timed, calibrated samples",
       "Decode a shot's inertial stream (kdi.bin + lens_k61.bin): unwrap the 150 kHz\n"
       "poll and burst timestamps, time every accelerometer and gyro sample (seed 5.3),\n"
       "calibrate to m/s^2, rad/s and T in the body frame B (seed 4), and print what a\n"

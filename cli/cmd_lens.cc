@@ -19,8 +19,8 @@ struct LensArgs {
 
 void Setup(CLI::App& app) {
   auto args = std::make_shared<LensArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "lens",
+  CLI::App* cmd = pt::cli::AddCommand(
+      app, "lens", "Print the shot's camera at a frame: f, centre, distortion, pupil",
       "Print a shot's camera at one frame, from shot.json (image size, pixel pitch),\n"
       "lens_distortion.bin (the 42 Cooke /i lens values) and the frame's row of\n"
       "frames.csv (focus, T-stop, entrance pupil): d_n = S_min / S, principal distance\n"

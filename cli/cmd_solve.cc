@@ -32,8 +32,8 @@ std::string Num(double v) {
 
 void Setup(CLI::App& app) {
   auto args = std::make_shared<SolveArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "solve",
+  CLI::App* cmd = pt::cli::AddCommand(
+      app, "solve", "Solve a shot's camera motion; the exit code is the verdict",
       "Solve a shot's camera motion: Ceres visual-inertial bundle adjustment of\n"
       "tracks.csv through the shot's own non-central, focus-dependent Cooke lens\n"
       "(frames.csv + lens_distortion.bin), with the decoded inertial stream (kdi.bin +\n"

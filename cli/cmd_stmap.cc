@@ -22,8 +22,8 @@ struct StMapArgs {
 
 void Setup(CLI::App& app) {
   auto args = std::make_shared<StMapArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "stmap",
+  CLI::App* cmd = pt::cli::AddCommand(
+      app, "stmap", "Write a Nuke STMap (undistort / redistort) of the lens at a frame",
       "Write an ST map (Nuke STMap node convention, 32-bit float EXR) of the shot's lens\n"
       "at one frame (focus-dependent Brown-Conrady model, seed sections 13-18):\n"
       "R = s = (x + 0.5) / W and G = t = (y + 0.5) / H in Nuke's pixel coordinates\n"

@@ -66,8 +66,8 @@ std::string ScenarioList() {
 
 void Setup(CLI::App& app) {
   auto args = std::make_shared<SynthArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "synth",
+  CLI::App* cmd = pt::cli::AddCommand(
+      app, "synth", "Write a synthetic shot folder with known truth",
       "Write a synthetic shot folder (FORMATS.md) from a known body motion: kdi.bin (raw\n"
       "accelerometer/gyro bursts on two drifting ~238 Hz clocks, with white noise, bias\n"
       "random walk and turn-on biases, one Kdi poll per frame, 150 kHz ticks),\n"

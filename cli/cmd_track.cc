@@ -33,8 +33,8 @@ struct TrackArgs {
 
 void Setup(CLI::App& app) {
   auto args = std::make_shared<TrackArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "track",
+  CLI::App* cmd = pt::cli::AddCommand(
+      app, "track", "Track features on a shot's plate into tracks.csv",
       "Track features on a shot's plate (SHOT/images/frame_%06d.png or .exr) and write\n"
       "tracks.csv (frame,track,u,v: measured, distorted pixel positions; FORMATS.md).\n"
       "Per frame: vignetting divided out (the shading model at the frame's T-stop);\n"

@@ -22,8 +22,8 @@ struct VignetteArgs {
 
 void Setup(CLI::App& app) {
   auto args = std::make_shared<VignetteArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "vignette",
+  CLI::App* cmd = pt::cli::AddCommand(
+      app, "vignette", "Write the lens's vignetting map at a frame (float EXR)",
       "Write the lens's vignetting map v (seed sections 8-10) at one frame as a 32-bit\n"
       "float EXR with v in R, G and B: the light at each pixel relative to the lens\n"
       "centre with the iris stopped down (1 = no falloff). Multiply a CG render by it\n"

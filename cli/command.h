@@ -1,7 +1,7 @@
 // The pupiltrack CLI: one subcommand per job, each in its own file cli/cmd_*.cc.
 //
 // A subcommand registers itself with PT_REGISTER_COMMAND(order, SetupFn):
-// SetupFn adds the subcommand, its options and a callback to the app. The
+// SetupFn adds the subcommand (AddCommand), its options and a callback to the app. The
 // callback runs the job and, on failure, throws CLI::RuntimeError(exit_code)
 // after printing its error to stderr. Job logic lives in the libraries so tests
 // can call it; the cli files only parse options and print.
@@ -23,6 +23,12 @@ struct CommandEntry {
 
 std::vector<CommandEntry>& CommandRegistry();
 int RegisterCommand(int order, SetupFn setup);
+
+// Adds subcommand `name` to `app`. `summary` (one line, no newline) is its
+// entry in `pupiltrack --help`, the short list of commands; `details` (any
+// length) follows the summary at the top of the command's own --help.
+CLI::App* AddCommand(CLI::App& app, const std::string& name, const std::string& summary,
+                     const std::string& details);
 
 // Prints "pupiltrack <cmd>: error: <message>" to stderr and throws
 // CLI::RuntimeError(code), so main() exits with `code`.

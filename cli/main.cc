@@ -2,6 +2,8 @@
 #include <algorithm>
 #include <iostream>
 #include <memory>
+#include <string>
+#include <utility>
 
 #include "cli/command.h"
 
@@ -15,6 +17,32 @@ std::vector<CommandEntry>& CommandRegistry() {
 int RegisterCommand(int order, SetupFn setup) {
   CommandRegistry().push_back({order, setup});
   return 0;
+}
+
+namespace {
+
+// A command's own --help: its one-line summary (the description CLI11 lists
+// in `pupiltrack --help`), then its details, then usage and options.
+class CommandFormatter : public CLI::Formatter {
+ public:
+  explicit CommandFormatter(std::string details) : details_(std::move(details)) {}
+  std::string make_description(const CLI::App* app) const override {
+    std::string d = CLI::Formatter::make_description(app);
+    if (!details_.empty()) d += "\n" + details_ + "\n\n";
+    return d;
+  }
+
+ private:
+  std::string details_;
+};
+
+}  // namespace
+
+CLI::App* AddCommand(CLI::App& app, const std::string& name, const std::string& summary,
+                     const std::string& details) {
+  CLI::App* cmd = app.add_subcommand(name, summary);
+  cmd->formatter(std::make_shared<CommandFormatter>(details));
+  return cmd;
 }
 
 void Fail(const std::string& command, const std::string& message, int code) {
