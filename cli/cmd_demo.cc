@@ -172,11 +172,14 @@ void SetupDemo(CLI::App& app) {
       "frames, known truth), solve it with the visual-inertial bundle adjustment, score\n"
       "the solve against the truth (as pupiltrack eval) and print the figures against\n"
       "the accuracy targets. Takes a few seconds.");
-  sub->add_option("-o,--output,--out", opts->out,
-                  "folder for the demo's shot/ and solve/ (created; a previous demo's two are "
-                  "replaced, nothing else in the folder is touched, and a shot/ or solve/ the "
-                  "demo did not write is refused)")
-      ->capture_default_str();
+  auto* output = sub->add_option("-o,--output", opts->out,
+                                 "folder for the demo's shot/ and solve/ (created; a previous "
+                                 "demo's two are replaced, nothing else in the folder is touched, "
+                                 "and a shot/ or solve/ the demo did not write is refused)")
+                     ->capture_default_str();
+  // --out: the demo's earlier spelling, still accepted; not in --help (every
+  // command's output is -o, --output).
+  sub->add_option("--out", opts->out, "old spelling of --output")->group("")->excludes(output);
   sub->add_option("--seed", opts->seed, "Random seed of the generator")->capture_default_str();
   sub->add_flag("-q,--quiet", opts->quiet, "no solve progress on stderr");
   sub->callback([opts] { RunDemo(*opts); });

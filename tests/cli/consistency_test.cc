@@ -104,4 +104,34 @@ TEST(CliConsistency, CommandHelpKeepsItsDetails) {
   }
 }
 
+// Every command that writes an output folder or file takes it as -o, --output
+// (the demo's earlier --out still parses, out of --help).
+TEST(CliConsistency, OutputIsDashOEverywhere) {
+  for (const std::string& c : kCommands) {
+    SCOPED_TRACE(c);
+    const RunResult h = Pupiltrack(c + " --help");
+    ASSERT_EQ(h.code, 0) << h.output;
+    if (c != "lens") {
+      EXPECT_NE(h.output.find("  -o,--output "), std::string::npos) << h.output;
+    }
+    // No other spelling of it in --help (--out, --out-dir, --output-dir, ...;
+    // synth's --outliers is not an output).
+    EXPECT_FALSE(std::regex_search(h.output, std::regex("--out(?![a-z])|--out-|--output[-_a-z]")))
+        << h.output;
+  }
+  // --out is still the demo's output folder: a file there is refused by name
+  // (exit 1), not an unknown option.
+  const fs::path dir = pt::cli_test::Scratch("cli_consistency");
+  const fs::path file = dir / "not_a_folder";
+  std::ofstream(file) << "keep\n";
+  const RunResult r = Pupiltrack("demo -q --out " + file.string());
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find(file.string() + ": exists and is not a folder"), std::string::npos)
+      << r.output;
+  std::ifstream in(file);
+  std::string kept;
+  std::getline(in, kept);
+  EXPECT_EQ(kept, "keep");
+}
+
 }  // namespace
