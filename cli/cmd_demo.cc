@@ -32,6 +32,7 @@ struct DemoOptions {
   std::string out = "pupiltrack_demo";
   uint64_t seed = 1;
   bool quiet = false;
+  int threads = kDefaultThreads;
 };
 
 constexpr double kRadToDeg = 180.0 / M_PI;
@@ -101,6 +102,7 @@ void RunDemo(const DemoOptions& o) {
 
   std::cout << "[2/3] solving into " << solve_dir << "\n" << std::flush;
   SolveOptions opt;
+  opt.num_threads = o.threads;
   if (!o.quiet) opt.progress = [](const std::string& m) { std::cerr << "solve: " << m << "\n"; };
   SolverInput input;
   const auto t0 = std::chrono::steady_clock::now();
@@ -181,6 +183,7 @@ void SetupDemo(CLI::App& app) {
   // command's output is -o, --output).
   sub->add_option("--out", opts->out, "old spelling of --output")->group("")->excludes(output);
   sub->add_option("--seed", opts->seed, "Random seed of the generator")->capture_default_str();
+  AddThreadsOption(sub, &opts->threads, "for the solve (its outputs are the same at any value)");
   sub->add_flag("-q,--quiet", opts->quiet, "no solve progress on stderr");
   sub->callback([opts] { RunDemo(*opts); });
 }

@@ -19,7 +19,7 @@ struct DevignetteArgs {
   std::string input, output;
   double min_v = 0.01;
   double tstop = 0;
-  int threads = 0;
+  int threads = pt::cli::kDefaultThreads;
 };
 
 void Setup(CLI::App& app) {
@@ -48,8 +48,7 @@ void Setup(CLI::App& app) {
       ->check(CLI::Range(1e-6, 1.0));
   cmd->add_option("--tstop", args->tstop, "use this T-stop instead of the frame's")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--threads", args->threads, "worker threads (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
+  pt::cli::AddThreadsOption(cmd, &args->threads);
   cmd->callback([args]() {
     const char* kCmd = "devignette";
     auto out_format = pt::FormatFromExtension(args->output);

@@ -17,7 +17,7 @@ struct SolveArgs {
   bool no_imu = false, no_pupil_shift = false, fixed_focus = false, quiet = false;
   bool no_imu_noise_estimation = false;
   bool single_pass = false;
-  int threads = 2;
+  int threads = pt::cli::kDefaultThreads;
   int ceres_threads = 1;
   int keyframe_stride = 0;
   double noise_px = 0;
@@ -76,11 +76,10 @@ void Setup(CLI::App& app) {
                 "central camera: ignore the entrance-pupil shift S1 r^2 + S2 r^4");
   cmd->add_flag("--fixed-focus", args->fixed_focus,
                 "use the first frame's lens (focus, entrance pupil) for every frame");
-  cmd->add_option("--threads", args->threads,
-                  "threads for the solve's parts whose results do not depend on the thread "
-                  "count: the covariance's Jacobian, the long-shot densify (default 2; outputs "
-                  "are the same at any value)")
-      ->check(CLI::Range(1, 64));
+  pt::cli::AddThreadsOption(cmd, &args->threads,
+                            "for the solve's parts whose results do not depend on the thread "
+                            "count (the covariance's Jacobian, the long-shot densify) and the "
+                            "tracking of images/; outputs are the same at any value");
   cmd->add_option("--ceres-threads", args->ceres_threads,
                   "Ceres' own threads (default 1). More is faster but not deterministic: "
                   "Ceres 2.1 sums per-thread partial sums and Schur updates in arrival order, "
@@ -131,6 +130,7 @@ void Setup(CLI::App& app) {
     job.shot_dir = args->shot;
     job.out_dir = args->out;
     job.solve = opt;
+    job.track.threads = args->threads;
     job.second_pass = !args->single_pass;
     job.note = [](const std::string& m) { std::cerr << m << "\n"; };
     if (!args->quiet) {

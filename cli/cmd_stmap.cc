@@ -17,7 +17,7 @@ struct StMapArgs {
   long long frame = 0;
   std::string output;
   bool redistort = false;
-  int threads = 0;
+  int threads = pt::cli::kDefaultThreads;
 };
 
 void Setup(CLI::App& app) {
@@ -43,8 +43,7 @@ void Setup(CLI::App& app) {
   cmd->add_option("-o,--output", args->output, "output EXR file (32-bit float RGBA)")->required();
   cmd->add_flag("--redistort", args->redistort,
                 "write the redistort map instead of the undistort map");
-  cmd->add_option("--threads", args->threads, "worker threads (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
+  pt::cli::AddThreadsOption(cmd, &args->threads);
   cmd->callback([args]() {
     const char* kCmd = "stmap";
     auto format = pt::FormatFromExtension(args->output);

@@ -27,6 +27,7 @@ struct SynthArgs {
   bool quiet = false;
   bool images = false;
   int motion_blur = 1;
+  int threads = pt::cli::kDefaultThreads;
   double shutter_deg = 180.0;
   double exposure_tstop = 0.0;
   double noise_px = 0.3;
@@ -181,6 +182,7 @@ void Setup(CLI::App& app) {
                   "exposure compensated for the iris, only vignetting follows the T-stop")
       ->check(CLI::Range(0.0, 1000.0));
   cmd->add_option("--replay-dir", args->replay_dir,
+  pt::cli::AddThreadsOption(cmd, &args->threads, "with --images: for the render");
                   "replay scenarios: an EuRoC-format folder (mav0/) holding imu0/data.csv and "
                   "gt0/data.csv (or state_groundtruth_estimate0/data.csv); default: "
                   "the shared EuRoC V1_02 recording (" + pt::synth::DefaultReplayDir() + ")");
@@ -318,6 +320,7 @@ void Setup(CLI::App& app) {
       auto rs =
           pt::synth::RenderShotImages(shot.value(), shot->scene, render, args->output, progress);
       if (!rs.ok()) pt::cli::Fail("synth", rs.error(), 1);
+      render.threads = args->threads;
     }
     if (!args->quiet) {
       const auto& s = shot.value();

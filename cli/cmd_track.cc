@@ -27,6 +27,7 @@ struct TrackArgs {
   std::string frame_stats;
   double td_ms = 0;
   bool quiet = false;
+  int threads = pt::cli::kDefaultThreads;
   std::string second_pass, first_pass;
   double refind_ncc = 0.85, refind_px = 2.0, merge_px = 1.0;
 };
@@ -104,6 +105,7 @@ void Setup(CLI::App& app) {
                   "older track's (in at least half of its frames) is merged into it, px "
                   "(default 1)")
       ->check(CLI::PositiveNumber);
+  pt::cli::AddThreadsOption(cmd, &args->threads, "for reading and devignetting the plate");
   cmd->add_flag("-q,--quiet", args->quiet, "no progress or summary output");
   cmd->callback([args]() {
     pt::tracker::TrackOptions opt;
@@ -116,6 +118,7 @@ void Setup(CLI::App& app) {
       opt.border_px = 0;
     }
     opt.td_s = args->td_ms * 1e-3;
+    opt.threads = args->threads;
     if (args->features > 0) opt.target_features = args->features;
     opt.min_track_length = args->min_length;
     if (!args->mask.empty()) {

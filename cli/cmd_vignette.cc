@@ -17,7 +17,7 @@ struct VignetteArgs {
   long long frame = 0;
   std::string output;
   double tstop = 0;  // 0: the frame's T-stop from frames.csv
-  int threads = 0;
+  int threads = pt::cli::kDefaultThreads;
 };
 
 void Setup(CLI::App& app) {
@@ -44,8 +44,7 @@ void Setup(CLI::App& app) {
       ->required();
   cmd->add_option("--tstop", args->tstop, "use this T-stop instead of the frame's")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--threads", args->threads, "worker threads (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
+  pt::cli::AddThreadsOption(cmd, &args->threads);
   cmd->callback([args]() {
     const char* kCmd = "vignette";
     auto format = pt::FormatFromExtension(args->output);

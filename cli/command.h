@@ -30,6 +30,16 @@ int RegisterCommand(int order, SetupFn setup);
 CLI::App* AddCommand(CLI::App& app, const std::string& name, const std::string& summary,
                      const std::string& details);
 
+// --threads N, the one definition of every command that runs on worker
+// threads: default kDefaultThreads, 1..kMaxThreads, 0 = one per core of the
+// machine (resolved while parsing: *threads is always 1..kMaxThreads). The
+// help text is the same in every command (kThreadsHelp), followed by `note`
+// when one is given ("; " + note).
+constexpr int kDefaultThreads = 2;
+constexpr int kMaxThreads = 64;
+extern const char* const kThreadsHelp;
+CLI::Option* AddThreadsOption(CLI::App* cmd, int* threads, const std::string& note = "");
+
 // Prints "pupiltrack <cmd>: error: <message>" to stderr and throws
 // CLI::RuntimeError(code), so main() exits with `code`.
 [[noreturn]] void Fail(const std::string& command, const std::string& message, int code = 1);

@@ -3,6 +3,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <thread>
 #include <utility>
 
 #include "cli/command.h"
@@ -43,6 +44,27 @@ CLI::App* AddCommand(CLI::App& app, const std::string& name, const std::string& 
   CLI::App* cmd = app.add_subcommand(name, summary);
   cmd->formatter(std::make_shared<CommandFormatter>(details));
   return cmd;
+}
+
+const char* const kThreadsHelp =
+    "worker threads (default 2; 0 = one per core of this machine)";
+
+CLI::Option* AddThreadsOption(CLI::App* cmd, int* threads, const std::string& note) {
+  *threads = kDefaultThreads;
+  std::string help = kThreadsHelp;
+  if (!note.empty()) help += "; " + note;
+  CLI::Option* opt = cmd->add_option("--threads", *threads, help);
+  // A transform runs before the checks: 0 becomes the core count first (the
+  // range shown in --help is what a user may type).
+  opt->transform(
+      [](std::string s) {
+        if (s != "0") return s;
+        const unsigned cores = std::thread::hardware_concurrency();
+        return std::to_string(std::clamp(int(cores), 1, kMaxThreads));
+      },
+      "", "cores");
+  opt->check(CLI::Range(0, kMaxThreads));
+  return opt;
 }
 
 void Fail(const std::string& command, const std::string& message, int code) {

@@ -134,4 +134,60 @@ TEST(CliConsistency, OutputIsDashOEverywhere) {
   EXPECT_EQ(kept, "keep");
 }
 
+// The same --threads (help text, default 2, 0 = one per core, at most 64) in
+// every command that runs on worker threads.
+TEST(CliConsistency, ThreadsIsTheSameEverywhere) {
+  const std::string kHelp = "worker threads (default 2; 0 = one per core of this machine)";
+  const fs::path dir = pt::cli_test::Scratch("cli_consistency");
+  const std::string shot = std::string(PT_SHARED_DIR) + "/reference/sample_shots/handheld_48";
+  // Each command with what it needs to get past the parser.
+  const std::map<std::string, std::string> args = {
+      {"demo", "-o " + (dir / "demo").string()},
+      {"solve", shot + " -o " + (dir / "solve").string()},
+      {"track", shot + " -o " + (dir / "tracks.csv").string()},
+      {"synth", "--scenario handheld -o " + (dir / "synth").string()},
+      {"stmap", shot + " --frame 1001 -o " + (dir / "st.exr").string()},
+      {"vignette", shot + " --frame 1001 -o " + (dir / "v.exr").string()},
+      {"devignette", shot + " --frame 1001 in.png -o " + (dir / "out.png").string()},
+  };
+  std::set<std::string> with_threads;
+  for (const std::string& c : kCommands) {
+    const RunResult h = Pupiltrack(c + " --help");
+    if (h.output.find("--threads") != std::string::npos) with_threads.insert(c);
+  }
+  std::set<std::string> expected;
+  for (const auto& [c, a] : args) expected.insert(c);
+  EXPECT_EQ(with_threads, expected);
+  for (const auto& [c, a] : args) {
+    SCOPED_TRACE(c);
+    const RunResult h = Pupiltrack(c + " --help");
+    // The option's entry: its line and the help text (on the next line when
+    // the name and type fill the column), up to the next option.
+    const size_t at = h.output.find("\n  --threads ");
+    ASSERT_NE(at, std::string::npos) << h.output;
+    const std::string entry = h.output.substr(at, h.output.find("\n  -", at + 1) - at);
+    EXPECT_NE(entry.find("--threads INT:INT in [0 - 64]"), std::string::npos) << entry;
+    EXPECT_NE(entry.find(kHelp), std::string::npos) << entry;
+    for (const char* bad : {"65", "-1", "two"}) {
+      const RunResult r = Pupiltrack(c + " " + a + " --threads " + bad);
+      EXPECT_NE(r.code, 0) << bad << ": " << r.output;
+      EXPECT_NE(r.output.find("--threads"), std::string::npos) << bad << ": " << r.output;
+      EXPECT_FALSE(fs::exists(dir / "demo") || fs::exists(dir / "solve") ||
+                   fs::exists(dir / "synth"));
+    }
+  }
+  // 0 (one per core) and 1 give the same map as the default.
+  std::string maps[3];
+  const char* counts[3] = {"", " --threads 0", " --threads 1"};
+  for (int i = 0; i < 3; ++i) {
+    const fs::path out = dir / ("st" + std::to_string(i) + ".exr");
+    const RunResult r = Pupiltrack("stmap " + shot + " --frame 1001 -o " + out.string() + counts[i]);
+    ASSERT_EQ(r.code, 0) << counts[i] << ": " << r.output;
+    std::ifstream in(out, std::ios::binary);
+    maps[i] = std::string(std::istreambuf_iterator<char>(in), {});
+    EXPECT_GT(maps[i].size(), 1000u);
+  }
+  EXPECT_TRUE(maps[0] == maps[1] && maps[0] == maps[2]);
+}
+
 }  // namespace
