@@ -136,7 +136,7 @@ void Setup(CLI::App& app) {
     if (!args->quiet) {
       job.progress = job.note;
       job.track_progress = pt::cli::FrameProgress("track");
-      job.second_pass_progress = pt::cli::FrameProgress("track: second pass");
+      job.second_pass_progress = pt::cli::StepProgress("track: second pass");
     }
     auto run = pt::pipeline::TrackAndSolve(job);
     if (!run.ok()) pt::cli::Fail("solve", run.error(), 1);

@@ -1,5 +1,6 @@
 // pupiltrack synth --scenario NAME -o DIR: write a synthetic shot with known truth.
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -26,8 +27,8 @@ struct SynthArgs {
   bool carry_over = false;
   bool quiet = false;
   bool images = false;
-  int motion_blur = 1;
   int threads = pt::cli::kDefaultThreads;
+  int motion_blur = 1;
   double shutter_deg = 180.0;
   double exposure_tstop = 0.0;
   double noise_px = 0.3;
@@ -181,8 +182,8 @@ void Setup(CLI::App& app) {
                   "1 on axis reads 80% of full scale (brighter stops clip); 0 (default): "
                   "exposure compensated for the iris, only vignetting follows the T-stop")
       ->check(CLI::Range(0.0, 1000.0));
-  cmd->add_option("--replay-dir", args->replay_dir,
   pt::cli::AddThreadsOption(cmd, &args->threads, "with --images: for the render");
+  cmd->add_option("--replay-dir", args->replay_dir,
                   "replay scenarios: an EuRoC-format folder (mav0/) holding imu0/data.csv and "
                   "gt0/data.csv (or state_groundtruth_estimate0/data.csv); default: "
                   "the shared EuRoC V1_02 recording (" + pt::synth::DefaultReplayDir() + ")");
@@ -273,9 +274,13 @@ void Setup(CLI::App& app) {
 
     const auto start = std::chrono::steady_clock::now();
     // Progress on stderr: each stage's start and end, and a percentage every
-    // 10% once a run has taken more than a second.
+    // 10% once a run has taken more than a second; the render counts its
+    // frames instead ("synth: images: k/N frames", k rendered, the last line
+    // N/N once every image is written).
     std::string last_stage;
     int last_decile = 0;
+    int image_frames = 0;  // frames of the render, set before it starts
+    const auto image_progress = pt::cli::FrameProgress("synth: images");
     pt::synth::ProgressFn progress;
     if (!args->quiet) {
       progress = [&](const std::string& stage, double fraction) {
@@ -283,6 +288,12 @@ void Setup(CLI::App& app) {
           std::cerr << "synth: " << stage << "...\n";
           last_stage = stage;
           last_decile = 0;
+        }
+        if (stage == "images" && image_frames > 0) {
+          // RenderShotImages reports k / N before rendering frame k, 1 at the end.
+          const int done = int(std::llround(fraction * image_frames));
+          if (done > 0) image_progress(done, image_frames);
+          return;
         }
         if (fraction >= 1.0) {
           std::cerr << "synth: " << stage << " done\n";
@@ -309,6 +320,7 @@ void Setup(CLI::App& app) {
       }
       pt::synth::RenderOptions render;
       render.seed = options.seed;
+      render.threads = args->threads;
       render.motion_blur_samples = args->motion_blur;
       render.shutter_angle_deg = args->shutter_deg;
       render.exposure_reference_tstop = args->exposure_tstop;
@@ -317,10 +329,10 @@ void Setup(CLI::App& app) {
       render.textures[pt::synth::kPlainTexture] = plain;
       std::string why;
       if (!render.Check(&why)) pt::cli::Fail("synth", "--images: " + why, 2);
+      image_frames = int(shot->frames.size());
       auto rs =
           pt::synth::RenderShotImages(shot.value(), shot->scene, render, args->output, progress);
       if (!rs.ok()) pt::cli::Fail("synth", rs.error(), 1);
-      render.threads = args->threads;
     }
     if (!args->quiet) {
       const auto& s = shot.value();

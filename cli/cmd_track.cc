@@ -152,7 +152,7 @@ void Setup(CLI::App& app) {
       if (!args->quiet) {
         std::cerr << "track: second pass over " << first << " with the solve in "
                   << args->second_pass << "\n";
-        progress = pt::cli::FrameProgress("track: second pass");
+        progress = pt::cli::StepProgress("track: second pass");
       }
       auto res = pt::tracker::SecondPass(args->shot, *obs, *solved, opt, sp, progress);
       if (!res.ok()) pt::cli::Fail("track", res.error(), 1);

@@ -45,7 +45,14 @@ CLI::Option* AddThreadsOption(CLI::App* cmd, int* threads, const std::string& no
 [[noreturn]] void Fail(const std::string& command, const std::string& message, int code = 1);
 
 // Frame progress on stderr at each tenth of the total: "<what>: done/total frames".
+// `done` is the number of frames finished, `total` the frames of the pass;
+// the last line is "total/total frames".
 std::function<void(int done, int total)> FrameProgress(const std::string& what);
+
+// Progress in steps that are not frames (the second tracking pass counts a
+// template step per frame where tracks start and a search step per solved
+// frame): "<what>: P%" at each tenth, the last line "<what>: 100%".
+std::function<void(int done, int total)> StepProgress(const std::string& what);
 
 }  // namespace pt::cli
 

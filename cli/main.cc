@@ -83,6 +83,17 @@ std::function<void(int, int)> FrameProgress(const std::string& what) {
   };
 }
 
+std::function<void(int, int)> StepProgress(const std::string& what) {
+  auto last_decile = std::make_shared<int>(-1);
+  return [what, last_decile](int done, int total) {
+    const int decile = total > 0 ? done * 10 / total : 10;
+    if (decile != *last_decile) {
+      std::cerr << what << ": " << decile * 10 << "%\n";
+      *last_decile = decile;
+    }
+  };
+}
+
 }  // namespace pt::cli
 
 int main(int argc, char** argv) {

@@ -190,4 +190,27 @@ TEST(CliConsistency, ThreadsIsTheSameEverywhere) {
   EXPECT_TRUE(maps[0] == maps[1] && maps[0] == maps[2]);
 }
 
+// Frame progress counts the frames: `synth --images` reports its render as
+// "synth: images: k/N frames" with N the shot's frames, ending at N/N.
+TEST(CliConsistency, SynthImagesProgressCountsFrames) {
+  const fs::path dir = fs::path(pt::cli_test::Scratch("cli_consistency")) / "synth_images";
+  fs::remove_all(dir);
+  const RunResult r = Pupiltrack("synth --ideal-take --scenario handheld --frames 3 --images -o " +
+                                 dir.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::regex line("synth: images: (\\d+)/(\\d+) frames");
+  int last = 0, lines = 0;
+  for (const std::string& l : Lines(r.output)) {
+    std::smatch m;
+    if (!std::regex_match(l, m, line)) continue;
+    ++lines;
+    EXPECT_EQ(std::stoi(m[2]), 3) << l;
+    EXPECT_GT(std::stoi(m[1]), last) << l;
+    last = std::stoi(m[1]);
+  }
+  EXPECT_GT(lines, 0) << r.output;
+  EXPECT_EQ(last, 3) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "images" / "frame_001003.png")) << r.output;
+}
+
 }  // namespace

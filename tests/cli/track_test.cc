@@ -130,6 +130,22 @@ TEST(CliTrack, SecondPass) {
                                  out.string());
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("track: second pass: "), std::string::npos) << r.output;
+  // Its progress is in steps, not frames (a template step per frame where
+  // tracks start, a search step per solved frame): percentages up to 100%,
+  // and no "k/N frames" line with N other than the shot's 4 frames.
+  EXPECT_NE(r.output.find("track: second pass: 100%\n"), std::string::npos) << r.output;
+  {
+    std::istringstream lines(r.output);
+    int frame_lines = 0;
+    for (std::string l; std::getline(lines, l);) {
+      int done = 0, total = 0;
+      if (std::sscanf(l.c_str(), "track: second pass: %d/%d frames", &done, &total) == 2) {
+        ++frame_lines;
+        EXPECT_EQ(total, 4) << l;
+      }
+    }
+    EXPECT_EQ(frame_lines, 0) << r.output;
+  }
   EXPECT_NE(r.output.find("observations re-found"), std::string::npos) << r.output;
   std::ifstream in(out);
   std::string line;
