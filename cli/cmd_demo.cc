@@ -180,12 +180,17 @@ void SetupDemo(CLI::App& app) {
                                  "and a shot/ or solve/ the demo did not write is refused)")
                      ->capture_default_str();
   // --out: the demo's earlier spelling, still accepted; not in --help (every
-  // command's output is -o, --output).
-  sub->add_option("--out", opts->out, "old spelling of --output")->group("")->excludes(output);
+  // command's output is -o, --output). Both at once is a usage error.
+  auto* old_output = sub->add_option("--out", opts->out, "old spelling of --output")->group("");
   sub->add_option("--seed", opts->seed, "Random seed of the generator")->capture_default_str();
   AddThreadsOption(sub, &opts->threads, "for the solve (its outputs are the same at any value)");
   sub->add_flag("-q,--quiet", opts->quiet, "no solve progress on stderr");
-  sub->callback([opts] { RunDemo(*opts); });
+  sub->callback([opts, output, old_output] {
+    if (output->count() > 0 && old_output->count() > 0) {
+      Fail("demo", "--out is the old spelling of -o, --output: give the folder once");
+    }
+    RunDemo(*opts);
+  });
 }
 
 }  // namespace

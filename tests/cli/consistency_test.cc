@@ -114,6 +114,8 @@ TEST(CliConsistency, OutputIsDashOEverywhere) {
     if (c != "lens") {
       EXPECT_NE(h.output.find("  -o,--output "), std::string::npos) << h.output;
     }
+    // (A hidden alias must not leave an unnamed "Excludes: " behind.)
+    EXPECT_FALSE(std::regex_search(h.output, std::regex("Excludes: *\n"))) << h.output;
     // No other spelling of it in --help (--out, --out-dir, --output-dir, ...;
     // synth's --outliers is not an output).
     EXPECT_FALSE(std::regex_search(h.output, std::regex("--out(?![a-z])|--out-|--output[-_a-z]")))
@@ -128,6 +130,11 @@ TEST(CliConsistency, OutputIsDashOEverywhere) {
   EXPECT_EQ(r.code, 1) << r.output;
   EXPECT_NE(r.output.find(file.string() + ": exists and is not a folder"), std::string::npos)
       << r.output;
+  // Both spellings at once: a usage error, nothing run.
+  const RunResult both = Pupiltrack("demo -q -o " + (dir / "a").string() + " --out " +
+                                    (dir / "b").string());
+  EXPECT_EQ(both.code, 1) << both.output;
+  EXPECT_FALSE(fs::exists(dir / "a") || fs::exists(dir / "b"));
   std::ifstream in(file);
   std::string kept;
   std::getline(in, kept);
