@@ -31,7 +31,9 @@ bool SynthOptions::Check(std::string* why) const {
   if (std::string w; FindScenario(scenario)->replay && !replay.Check(&w)) return fail(w);
   if (!(lens.S_min_mm > 0 && lens.a_nom_mm > 0)) return fail("lens S_min and a_nom must be > 0");
   const bool takes = rest_s > 0 || bump || track_vibration;
-  if (takes && (scenario == "cooke_example" || FindScenario(scenario)->replay)) {
+  // The takes' motion parts are for the simulated camera-motion scenarios,
+  // the ones RealTakeSensor names (not cooke_example, nor replays).
+  if (takes && !RealTakeSensor(scenario)) {
     return fail("rest, bump and track vibration are for the camera-motion scenarios, not '" +
                 scenario + "'");
   }

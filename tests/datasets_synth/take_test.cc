@@ -246,5 +246,31 @@ TEST(Takes, AllOptionsPassTheChecker) {
   EXPECT_EQ(p["imu"]["gyro"]["bias0_sigma"].get<double>(), ImuSimOptions::kConsumerGyroBias0Sigma);
 }
 
+// The checker holds rests, bumps and track vibration to the simulated
+// camera-motion scenarios (those RealTakeSensor names): cooke_example follows
+// the specification's example and a replay's motion is recorded.
+TEST(Takes, CheckerKeepsTakesToSimulatedMotion) {
+  std::string why;
+  for (const char* scenario : {"cooke_example", "euroc_replay"}) {
+    EXPECT_FALSE(SynthOptions::RealTakeSensor(scenario)) << scenario;
+    EXPECT_TRUE(Opt(scenario).Check(&why)) << scenario << ": " << why;
+    for (const SynthOptions& o : {Opt(scenario, 1.0), Opt(scenario, 0, true)}) {
+      why.clear();
+      EXPECT_FALSE(o.Check(&why)) << scenario;
+      EXPECT_NE(why.find("camera-motion scenarios, not '" + std::string(scenario) + "'"),
+                std::string::npos)
+          << why;
+    }
+  }
+  for (const char* scenario : {"handheld", "dolly", "nodal_pan", "focus_pull", "low_texture",
+                               "crane_long"}) {
+    EXPECT_TRUE(SynthOptions::RealTakeSensor(scenario)) << scenario;
+    EXPECT_TRUE(Opt(scenario, 1.0, true).Check(&why)) << scenario << ": " << why;
+  }
+  EXPECT_TRUE(Opt("dolly", 0, false, true).Check(&why)) << why;
+  EXPECT_FALSE(Opt("handheld", 0, false, true).Check(&why));
+  EXPECT_EQ(why, "track vibration is for the dolly scenario");
+}
+
 }  // namespace
 }  // namespace pt::synth
