@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "imu/inverse_factorials.h"
 #include "imu/preintegration_kernel.h"
 
 namespace pt {
@@ -101,9 +102,10 @@ PT_PREINT_INLINE void FlowCoefficientsFast(double u, double c[6]) {
     FlowCoefficients(u, c);
     return;
   }
-  constexpr double k2 = 1.0 / 2, k3 = 1.0 / 6, k4 = 1.0 / 24, k5 = 1.0 / 120, k6 = 1.0 / 720,
-                   k7 = 1.0 / 5040, k8 = 1.0 / 40320, k9 = 1.0 / 362880, k10 = 1.0 / 3628800,
-                   k11 = 1.0 / 39916800, k12 = 1.0 / 479001600;
+  using internal::kInvFact;  // 1/k! (imu/inverse_factorials.h)
+  constexpr double k2 = kInvFact[2], k3 = kInvFact[3], k4 = kInvFact[4], k5 = kInvFact[5],
+                   k6 = kInvFact[6], k7 = kInvFact[7], k8 = kInvFact[8], k9 = kInvFact[9],
+                   k10 = kInvFact[10], k11 = kInvFact[11], k12 = kInvFact[12];
   c[0] = (((k10 * u - k8) * u + k6) * u - k4) * u + k2;
   c[1] = (((k11 * u - k9) * u + k7) * u - k5) * u + k3;
   c[2] = (((k12 * u - k10) * u + k8) * u - k6) * u + k4;

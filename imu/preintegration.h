@@ -77,6 +77,7 @@
 
 #include "imu/imu_noise.h"
 #include "imu/imu_types.h"
+#include "imu/inverse_factorials.h"
 #include "lie/so3.h"
 
 namespace pt {
@@ -238,24 +239,7 @@ void FlowCoefficients(const T& theta_sq, T out[6]) {
   using std::sin;
   using std::sqrt;
   if (theta_sq < T(0.25)) {
-    // 1/k! for k = 2..16.
-    static constexpr double kInvFact[17] = {1.0,
-                                            1.0,
-                                            1.0 / 2,
-                                            1.0 / 6,
-                                            1.0 / 24,
-                                            1.0 / 120,
-                                            1.0 / 720,
-                                            1.0 / 5040,
-                                            1.0 / 40320,
-                                            1.0 / 362880,
-                                            1.0 / 3628800,
-                                            1.0 / 39916800,
-                                            1.0 / 479001600,
-                                            1.0 / 6227020800.0,
-                                            1.0 / 87178291200.0,
-                                            1.0 / 1307674368000.0,
-                                            1.0 / 20922789888000.0};
+    using internal::kInvFact;  // 1/k! (imu/inverse_factorials.h)
     // 7 terms; 5 below u = 1e-3 (first neglected term then < 1e-19).
     const int last = theta_sq < T(1e-3) ? 4 : 6;
     for (int k = 0; k < 3; ++k) {

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cstring>
 
+#include "imu/inverse_factorials.h"
 #include "imu/preintegration.h"
 
 namespace pt {
@@ -71,9 +72,10 @@ PT_PREINT_INLINE void FlowCoefficientsPacked(double u, double* c) {
     FlowCoefficients(u, c);
     return;
   }
-  constexpr double k2 = 1.0 / 2, k3 = 1.0 / 6, k4 = 1.0 / 24, k5 = 1.0 / 120, k6 = 1.0 / 720,
-                   k7 = 1.0 / 5040, k8 = 1.0 / 40320, k9 = 1.0 / 362880, k10 = 1.0 / 3628800,
-                   k11 = 1.0 / 39916800, k12 = 1.0 / 479001600;
+  // 1/k! (imu/inverse_factorials.h).
+  constexpr double k2 = kInvFact[2], k3 = kInvFact[3], k4 = kInvFact[4], k5 = kInvFact[5],
+                   k6 = kInvFact[6], k7 = kInvFact[7], k8 = kInvFact[8], k9 = kInvFact[9],
+                   k10 = kInvFact[10], k11 = kInvFact[11], k12 = kInvFact[12];
   const V4 a4 = {k10, k11, k12, 0.0}, a3 = {-k8, -k9, -k10, 4 * k10},
            a2 = {k6, k7, k8, -3 * k8}, a1 = {-k4, -k5, -k6, 2 * k6}, a0 = {k2, k3, k4, -k4};
   const V4 b3 = {4 * k11, 4 * k12, 0.0, 0.0}, b2 = {-3 * k9, -3 * k10, 0.0, 0.0},
