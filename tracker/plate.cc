@@ -1,4 +1,4 @@
-// PlateReader, mask images and patterns, TrackMask (plate.h).
+// PlateReader, PlateShading, mask images and patterns, TrackMask (plate.h).
 #include "tracker/plate.h"
 
 #include <cmath>
@@ -37,6 +37,17 @@ Status PlateReader::Read(const SequenceFrame& sf, std::vector<float>* grey) {
   }
   for (size_t i = 0; i < grey->size(); ++i) (*grey)[i] *= it->second[i];
   return Status::Ok();
+}
+
+std::optional<ShadingModel> PlateShading(const std::string& shot_dir, const TrackOptions& options,
+                                         std::vector<std::string>* warnings) {
+  if (!options.devignette) return std::nullopt;
+  auto sh = LoadShotShading(shot_dir);
+  if (!sh.ok()) {
+    warnings->push_back("vignetting not removed: " + sh.error());
+    return std::nullopt;
+  }
+  return *sh;
 }
 
 namespace {

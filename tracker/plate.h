@@ -48,6 +48,12 @@ class PlateReader {
   std::map<std::tuple<double, long long, long long>, std::vector<float>> inv_maps_;
 };
 
+// The shading model PlateReader divides out: the shot's (lens_shading.bin)
+// when options.devignette, else none; when it does not load, none and a
+// warning "vignetting not removed: ..." appended to *warnings.
+std::optional<ShadingModel> PlateShading(const std::string& shot_dir, const TrackOptions& options,
+                                         std::vector<std::string>* warnings);
+
 // True if `path` is a per-frame mask pattern (contains one '%...d').
 bool IsMaskPattern(const std::string& path);
 // The pattern with the frame number substituted; "" if it is not a valid

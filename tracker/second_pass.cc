@@ -518,16 +518,8 @@ Result<SecondPassResult> SecondPass(const std::string& shot_dir,
   const ShotManifest& man = lens->manifest();
   SecondPassResult result;
   SecondPassStats& st = result.stats;
-  std::optional<ShadingModel> shading;
-  if (topt.devignette) {
-    auto sh = LoadShotShading(shot_dir);
-    if (sh.ok()) {
-      shading = *sh;
-    } else {
-      result.warnings.push_back("vignetting not removed: " + sh.error());
-    }
-  }
-  PlateReader plate(shot_dir, &lens.value(), shading, topt.threads);
+  PlateReader plate(shot_dir, &lens.value(), PlateShading(shot_dir, topt, &result.warnings),
+                    topt.threads);
   auto mask = TrackMask::Make(topt, man.width, man.height);
   if (!mask.ok()) return R::Fail(mask.error());
   const TrackableArea inside{double(topt.border_px + topt.template_half + 2), man.width,

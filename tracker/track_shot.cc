@@ -129,15 +129,7 @@ Result<TrackingResult> TrackShot(const std::string& shot_dir, const TrackOptions
       result.warnings.push_back("no gyro prediction or verification: " + dec.error());
     }
   }
-  std::optional<ShadingModel> shading;
-  if (options.devignette) {
-    auto sh = LoadShotShading(shot_dir);
-    if (sh.ok()) {
-      shading = *sh;
-    } else {
-      result.warnings.push_back("vignetting not removed: " + sh.error());
-    }
-  }
+  const std::optional<ShadingModel> shading = PlateShading(shot_dir, options, &result.warnings);
 
   FeatureTracker tracker(man.width, man.height, options);
   auto mask = TrackMask::Make(options, man.width, man.height);
