@@ -270,7 +270,7 @@ void Setup(CLI::App& app) {
       r.duration_s = args->replay_duration;
     }
     std::string why;
-    if (!options.Check(&why)) pt::cli::Fail("synth", why, 2);
+    if (!options.Check(&why)) pt::cli::Fail("synth", why, 1);
 
     const auto start = std::chrono::steady_clock::now();
     // Progress on stderr: each stage's start and end, and a percentage every
@@ -328,7 +328,7 @@ void Setup(CLI::App& app) {
       plain.kind = pt::synth::TextureKind::kFlat;
       render.textures[pt::synth::kPlainTexture] = plain;
       std::string why;
-      if (!render.Check(&why)) pt::cli::Fail("synth", "--images: " + why, 2);
+      if (!render.Check(&why)) pt::cli::Fail("synth", "--images: " + why, 1);
       image_frames = int(shot->frames.size());
       auto rs =
           pt::synth::RenderShotImages(shot.value(), shot->scene, render, args->output, progress);

@@ -123,10 +123,10 @@ void Setup(CLI::App& app) {
     opt.min_track_length = args->min_length;
     if (!args->mask.empty()) {
       auto st = pt::tracker::ReadMaskFile(args->mask, &opt);
-      if (!st.ok()) pt::cli::Fail("track", st.error(), 2);
+      if (!st.ok()) pt::cli::Fail("track", st.error(), 1);
     }
     std::string why;
-    if (!opt.Check(&why)) pt::cli::Fail("track", why, 2);
+    if (!opt.Check(&why)) pt::cli::Fail("track", why, 1);
     const std::string out =
         args->output.empty() ? pt::ShotPath(args->shot, "tracks.csv") : args->output;
     const auto start = std::chrono::steady_clock::now();

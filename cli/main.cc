@@ -110,8 +110,16 @@ int main(int argc, char** argv) {
   for (const auto& entry : registry) entry.setup(app);
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
+  } catch (const CLI::RuntimeError& e) {
+    // A command's own verdict (Fail, solve's exit codes).
     return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    // --help exits 0; every usage error CLI11 finds (an unknown option, a
+    // missing argument, a value out of range) exits 1, as every command's own
+    // input errors do (CLI11's own codes, 105-109, collide with nothing we
+    // document and meant nothing to a script).
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 1;
   } catch (const std::exception& e) {
     std::cerr << "pupiltrack: internal error: " << e.what() << "\n";
     return 3;

@@ -221,3 +221,30 @@ TEST(CliConsistency, SynthImagesProgressCountsFrames) {
 }
 
 }  // namespace
+
+namespace {
+
+// A usage error exits 1 in every command, like an input error (README: "1
+// error: input or usage error, nothing solved"): CLI11's own codes (105-109)
+// and the 2 that track and synth gave for a refused option collided with
+// solve's "degraded". --help exits 0.
+TEST(CliConsistency, UsageErrorsExit1) {
+  for (const std::string& c : kCommands) {
+    const RunResult unknown = Pupiltrack(c + " --no-such-option");
+    EXPECT_EQ(unknown.code, 1) << c << ": " << unknown.output;
+    const RunResult help = Pupiltrack(c + " --help");
+    EXPECT_EQ(help.code, 0) << c << ": " << help.output;
+  }
+  EXPECT_EQ(Pupiltrack("").code, 1);            // no command
+  EXPECT_EQ(Pupiltrack("no-such-command").code, 1);
+  EXPECT_EQ(Pupiltrack("solve").code, 1);       // SHOT missing
+  EXPECT_EQ(Pupiltrack("solve x -o y --threads 65").code, 1);  // out of range
+  // A refused option value of synth (was 2).
+  EXPECT_EQ(Pupiltrack("synth --scenario handheld -o " +
+                       (fs::path(PT_BINARY_DIR) / "test_scratch" / "cli_usage_synth").string() +
+                       " --frames -3")
+                .code,
+            1);
+}
+
+}  // namespace

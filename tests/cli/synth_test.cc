@@ -185,13 +185,13 @@ TEST(CliSynth, RealTakeByDefault) {
             0);
 }
 
-TEST(CliSynth, BadOptionsExit2) {
+TEST(CliSynth, BadOptionsExit1) {
   const std::string dir = (fs::path(PT_BINARY_DIR) / "test_scratch" / "cli_synth_bad").string();
   EXPECT_NE(RunCommand(kExe + " synth --scenario nope -o " + dir).code, 0);
   EXPECT_NE(RunCommand(kExe + " synth --scenario dolly -o " + dir + " --outliers 2").code, 0);
   const CmdRun r =
       RunCommand(kExe + " synth --scenario cooke_example -q -o " + dir + " --frames 5 --images");
-  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_EQ(r.code, 1) << r.output;
   EXPECT_NE(r.output.find("no scene"), std::string::npos) << r.output;
 }
 

@@ -109,7 +109,7 @@ TEST(CliTrack, HelpAndErrors) {
   const fs::path bad_mask = Shot() / "bad_mask.txt";
   std::ofstream(bad_mask) << "1,2,3\n";
   const RunResult m = Pupiltrack("track " + Shot().string() + " --mask " + bad_mask.string());
-  EXPECT_EQ(m.code, 2) << m.output;
+  EXPECT_EQ(m.code, 1) << m.output;
   EXPECT_NE(m.output.find("bad_mask.txt: line 1"), std::string::npos) << m.output;
 }
 
