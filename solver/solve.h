@@ -106,6 +106,9 @@ struct SolveState {
   std::vector<std::array<double, 3>> points;  // per landmark, W
   std::vector<bool> point_valid;              // landmark solved
   std::vector<bool> frame_valid;              // frame solved
+  // Per frame window k -> k + 1: left out of the solve as far off
+  // (RejectImuWindows in solve.cc, issue 13), like a gap; empty: none.
+  std::vector<bool> window_rejected;
 };
 
 struct FrameReport {

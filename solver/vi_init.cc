@@ -239,6 +239,56 @@ GyroChain ChainGyro(const FrameWindows& win, int nf,
   return c;
 }
 
+// Windows whose gyro step disagrees with the visual relative rotation of
+// the pair (k, k + 1) far beyond the other pairs (issue 13: a glitch on the
+// gyro samples; a bump the samples alias): e_k = |log(R_vis^T dR_k)|, flagged
+// when e_k > kGyroDisagreeFactor x median(e) and e_k > kGyroDisagreeFloorRad.
+// A flagged window is made not covered (valid false) for the init: the chain
+// bridges it with the visual rotation (ChainGyro) and the alignment leaves it
+// out. The factor is wide on purpose: the Wahba rotation of a pair absorbs
+// the translation flow (~1 deg a frame on the EuRoC flight), and replacing a
+// good gyro step by it costs more than it gains; a glitch of 2 rad/s over 20
+// ms (2.45 deg) against the handheld's median of 0.11 deg stands far out.
+constexpr double kGyroDisagreeFactor = 10.0;
+// The floor: what the init's vision stage tolerates in a gyro step. At 0.2
+// deg the real handheld take (5x noise, wandering biases) put 9 consecutive
+// windows after a whip over both bounds (0.23-0.31 deg, 10-13x its median of
+// 0.023 deg), none a glitch; bridging them by the visual rotation cost the
+// final solve 2x in position. The glitch of the test is 2.45 deg (23x a
+// median of 0.106 deg in a 6.8 deg whip step).
+constexpr double kGyroDisagreeFloorRad = 1.0 * M_PI / 180.0;
+std::vector<int> FlagGyroDisagreement(const std::vector<RelativeRotation>& rel, FrameWindows* win,
+                                      std::vector<std::string>* details = nullptr) {
+  std::vector<std::pair<int, double>> e;
+  std::vector<double> step;
+  for (const RelativeRotation& r : rel) {
+    if (r.b != r.a + 1 || r.a < 0 || r.a >= int(win->valid.size()) || !win->valid[r.a]) continue;
+    const Mat3 d = r.R_ab.transpose() * win->pim[r.a].dR.matrix();
+    e.emplace_back(r.a, SO3d::FromMatrix(d).log().norm());
+    step.push_back(std::min(win->pim[r.a].dR.log().norm(), SO3d::FromMatrix(r.R_ab).log().norm()));
+  }
+  std::vector<int> flagged;
+  if (e.size() < 8) return flagged;
+  std::vector<double> x;
+  for (const auto& p : e) x.push_back(p.second);
+  std::nth_element(x.begin(), x.begin() + x.size() / 2, x.end());
+  const double med = x[x.size() / 2];
+  for (size_t i = 0; i < e.size(); ++i) {
+    const auto& [k, ek] = e[i];
+    if (ek > kGyroDisagreeFactor * med && ek > kGyroDisagreeFloorRad) {
+      win->valid[k] = false;
+      flagged.push_back(k);
+      if (details) {
+        std::ostringstream m;
+        m << "window " << k << ": " << ek * 180.0 / M_PI << " deg off a step of "
+          << step[i] * 180.0 / M_PI << " deg (median " << med * 180.0 / M_PI << ")";
+        details->push_back(m.str());
+      }
+    }
+  }
+  return flagged;
+}
+
 // Body-frame rays of all observations and the first observation of every
 // landmark (lowest frame).
 struct Rays {
@@ -1053,6 +1103,38 @@ Eigen::Matrix3d WahbaRotation(const std::vector<Eigen::Vector3d>& a,
   return U * D * V.transpose();
 }
 
+namespace {
+
+// `s` with its first and last sample repeated kImuEndHoldIntervals median
+// intervals before and after (vi_init.h, PreintegrateFrameWindows); `s`
+// itself when it has fewer than two samples.
+std::vector<ImuSample> WithHeldEnds(const std::vector<ImuSample>& s) {
+  if (s.size() < 2) return s;
+  const int64_t hold = kImuEndHoldIntervals * MedianSampleIntervalNs(s);
+  std::vector<ImuSample> out;
+  out.reserve(s.size() + 2);
+  ImuSample first = s.front(), last = s.back();
+  first.t_ns -= hold;
+  last.t_ns += hold;
+  out.push_back(first);
+  out.insert(out.end(), s.begin(), s.end());
+  out.push_back(last);
+  return out;
+}
+
+bool HeldCovers(const std::vector<ImuSample>& s, int64_t t0_ns, int64_t t1_ns) {
+  if (s.size() < 2) return !s.empty() && s.front().t_ns <= t0_ns && s.back().t_ns >= t1_ns;
+  const int64_t hold = kImuEndHoldIntervals * MedianSampleIntervalNs(s);
+  return s.front().t_ns - hold <= t0_ns && s.back().t_ns + hold >= t1_ns;
+}
+
+}  // namespace
+
+bool ImuCoversWithHeldEnds(const DecodedImu& imu, int64_t t0_ns, int64_t t1_ns) {
+  return t1_ns >= t0_ns && !imu.accel.empty() && !imu.gyro.empty() &&
+         HeldCovers(imu.accel, t0_ns, t1_ns) && HeldCovers(imu.gyro, t0_ns, t1_ns);
+}
+
 FrameWindows PreintegrateFrameWindows(const SolverInput& input, const ImuNoiseParams& noise,
                                       double td_s, const std::vector<std::array<double, 6>>& bias) {
   FrameWindows w;
@@ -1060,6 +1142,8 @@ FrameWindows PreintegrateFrameWindows(const SolverInput& input, const ImuNoisePa
   w.pim.resize(n > 0 ? n - 1 : 0);
   w.valid.assign(w.pim.size(), false);
   if (!input.has_imu) return w;
+  const std::vector<ImuSample> accel = WithHeldEnds(input.imu.accel);
+  const std::vector<ImuSample> gyro = WithHeldEnds(input.imu.gyro);
   const int64_t td_ns = int64_t(std::llround(td_s * 1e9));
   // A window over a gap in either stream (bursts lost with a dropped poll)
   // is not covered: integrated across the gap with the samples either side
@@ -1072,7 +1156,7 @@ FrameWindows PreintegrateFrameWindows(const SolverInput& input, const ImuNoisePa
   for (size_t k = 0; k + 1 < n; ++k) {
     const int64_t t0 = input.frames[k].poll_ns + td_ns;
     const int64_t t1 = input.frames[k + 1].poll_ns + td_ns;
-    if (t1 <= t0 || !CoversWindow(input.imu.accel, input.imu.gyro, t0, t1)) continue;
+    if (t1 <= t0 || !CoversWindow(accel, gyro, t0, t1)) continue;
     if (LargestSampleGapNs(input.imu.accel, t0, t1) > max_gap_a ||
         LargestSampleGapNs(input.imu.gyro, t0, t1) > max_gap_g) {
       continue;
@@ -1089,7 +1173,7 @@ FrameWindows PreintegrateFrameWindows(const SolverInput& input, const ImuNoisePa
       b.accel = Eigen::Vector3d(bias[k][0], bias[k][1], bias[k][2]);
       b.gyro = Eigen::Vector3d(bias[k][3], bias[k][4], bias[k][5]);
     }
-    w.pim[k] = PreintegrateTwoClock(input.imu.accel, input.imu.gyro, t0, t1, b, noise, true);
+    w.pim[k] = PreintegrateTwoClock(accel, gyro, t0, t1, b, noise, true);
     w.valid[k] = true;
   }
   return w;
@@ -1133,6 +1217,9 @@ struct InitSolution {
   Vec3 g_G = Vec3(0, 0, -kGravity), ba = Vec3::Zero(), bg = Vec3::Zero();
   double td_s = 0;  // the windows' time offset (GyroCandidate::td_s)
   InitReport rep;
+  // Per frame window: covered but left out as far off (FlagGyroDisagreement,
+  // stage B); handed to the solve as SolveState::window_rejected.
+  std::vector<bool> window_off;
 };
 
 Status RunStages(const SolverInput& input, const SolveOptions& options, const Rays& rays,
@@ -1234,12 +1321,15 @@ Status RunStages(const SolverInput& input, const SolveOptions& options, const Ra
     std::vector<Vec3> pb(nf, Vec3::Zero());
     ceres::Problem problem;
     std::vector<bool> in_b(nf, false);
+    std::vector<bool> use_win = win.valid;  // less the far-off windows found below
+    std::vector<std::pair<int, ceres::ResidualBlockId>> win_blocks;
     for (int k = 0; k + 1 < nf; ++k) {
       if (!win.valid[k]) continue;
       ceres::CostFunction* cost = MakeInitImuCost(R[k], win.pim[k]);
       if (cost == nullptr) continue;
-      problem.AddResidualBlock(cost, nullptr, pb[k].data(), v[k].data(), pb[k + 1].data(),
-                               v[k + 1].data(), g_G.data(), ba.data());
+      win_blocks.emplace_back(k, problem.AddResidualBlock(cost, nullptr, pb[k].data(), v[k].data(),
+                                                          pb[k + 1].data(), v[k + 1].data(),
+                                                          g_G.data(), ba.data()));
       in_b[k] = in_b[k + 1] = true;
     }
     int ties = 0;
@@ -1283,19 +1373,71 @@ Status RunStages(const SolverInput& input, const SolveOptions& options, const Ra
     }
     // Linear least squares first (g free: the global minimum), then with
     // |g| = 9.80665 from there.
-    for (int phase = 0; phase < 2; ++phase) {
-      if (phase == 1) {
-        problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<GravityNormCost, 1, 3>(new GravityNormCost), nullptr,
-            g_G.data());
+    ceres::ResidualBlockId gravity_block = nullptr;
+    auto align = [&]() -> Status {
+      for (int phase = 0; phase < 2; ++phase) {
+        if (phase == 0 && gravity_block != nullptr) {
+          problem.RemoveResidualBlock(gravity_block);
+          gravity_block = nullptr;
+        }
+        if (phase == 1) {
+          gravity_block = problem.AddResidualBlock(
+              new ceres::AutoDiffCostFunction<GravityNormCost, 1, 3>(new GravityNormCost), nullptr,
+              g_G.data());
+        }
+        ceres::Solver::Summary summary;
+        ceres::Solve(so, &problem, &summary);
+        LogCeresSummary("init: inertial alignment B", summary);
+        if (summary.termination_type == ceres::FAILURE) {
+          return Status::Fail("initialisation (inertial alignment): " + summary.message);
+        }
+        if (phase == 0) rep->gravity_norm = g_G.norm();
       }
-      ceres::Solver::Summary summary;
-      ceres::Solve(so, &problem, &summary);
-      LogCeresSummary("init: inertial alignment B", summary);
-      if (summary.termination_type == ceres::FAILURE) {
-        return Status::Fail("initialisation (inertial alignment): " + summary.message);
+      return Status::Ok();
+    };
+    if (Status st = align(); !st.ok()) return st;
+    {
+      // Far-off windows (issue 13: an accelerometer glitch): a window's
+      // chi-square (6 dof, whitened velocity / position rows) over
+      // kInitWindowRejectFactor x the median over the windows (scale-free:
+      // the IMU noise may be 5x its datasheet here) is left out, here and in
+      // stage C, and the alignment solved again. The factor is chi-square_6
+      // at 1 - 1e-6 over its median (38.26 / 5.348).
+      constexpr double kInitWindowRejectFactor = 7.15;
+      std::vector<double> chi(win_blocks.size(), 0.0);
+      for (size_t i = 0; i < win_blocks.size(); ++i) {
+        double cost = 0;
+        problem.EvaluateResidualBlock(win_blocks[i].second, false, &cost, nullptr, nullptr);
+        chi[i] = 2.0 * cost;
       }
-      if (phase == 0) rep->gravity_norm = g_G.norm();
+      std::vector<double> sorted = chi;
+      double med = 0;
+      if (sorted.size() >= 8) {
+        std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+        med = sorted[sorted.size() / 2];
+      }
+      std::vector<int> off;
+      for (size_t i = 0; i < win_blocks.size() && med > 0; ++i) {
+        if (chi[i] > kInitWindowRejectFactor * med) {
+          problem.RemoveResidualBlock(win_blocks[i].second);
+          use_win[win_blocks[i].first] = false;
+          off.push_back(win_blocks[i].first);
+          if (win_blocks[i].first < int(sol->window_off.size())) {
+            sol->window_off[win_blocks[i].first] = true;
+          }
+        }
+      }
+      if (!off.empty()) {
+        std::string m = "init: " + std::to_string(off.size()) +
+                        " IMU windows far off in the inertial alignment (chi-square over " +
+                        std::to_string(kInitWindowRejectFactor) + " x the median) left out: frames";
+        for (size_t i = 0; i < off.size() && i < 10; ++i) {
+          m += " " + std::to_string(input.frames[off[i]].frame) + "-" +
+               std::to_string(input.frames[off[i] + 1].frame);
+        }
+        rep->warnings.push_back(m);
+        if (Status st = align(); !st.ok()) return st;
+      }
     }
     if (!(scale > 1e-3) || !std::isfinite(scale)) {
       rep->warnings.push_back("init: inertial alignment found no positive scale (" +
@@ -1322,7 +1464,7 @@ Status RunStages(const SolverInput& input, const SolveOptions& options, const Ra
     });
     AddDepthPriors(has_point, d0, &rho, &joint);
     for (int k = 0; k + 1 < nf; ++k) {
-      if (!win.valid[k]) continue;
+      if (!use_win[k]) continue;
       ceres::CostFunction* cost = MakeInitImuCost(R[k], win.pim[k]);
       if (cost == nullptr) continue;
       joint.AddResidualBlock(cost, nullptr, p[k].data(), v[k].data(), p[k + 1].data(),
@@ -1529,14 +1671,32 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
     bool have = false;
     double best_score = std::numeric_limits<double>::infinity();
     for (const GyroCandidate& c : cands) {
-      const FrameWindows w =
+      FrameWindows w =
           c.b_g.isZero() && c.td_s == 0
               ? win0
               : PreintegrateFrameWindows(input, options.imu_noise, c.td_s,
                                          std::vector<std::array<double, 6>>(
                                              nf, {0, 0, 0, c.b_g[0], c.b_g[1], c.b_g[2]}));
+      std::vector<std::string> flag_details;
+      const std::vector<int> flagged = FlagGyroDisagreement(rel, &w, &flag_details);
+      if (options.progress) {
+        for (const auto& d : flag_details) options.progress("init: gyro far off the tracks: " + d);
+      }
       const GyroChain gc = ChainGyro(w, nf, &rel);
       InitSolution s;
+      s.window_off.assign(nf > 0 ? nf - 1 : 0, false);
+      for (int k : flagged) s.window_off[k] = true;
+      if (!flagged.empty()) {
+        std::string m = "init: " + std::to_string(flagged.size()) +
+                        " IMU windows whose gyro disagrees with the tracks' rotation (over " +
+                        std::to_string(kGyroDisagreeFactor) +
+                        " x the median) bridged by the visual rotation: frames";
+        for (size_t i = 0; i < flagged.size() && i < 10; ++i) {
+          m += " " + std::to_string(input.frames[flagged[i]].frame) + "-" +
+               std::to_string(input.frames[flagged[i] + 1].frame);
+        }
+        s.rep.warnings.push_back(m);
+      }
       s.R = gc.R;
       s.bg = c.b_g;
       s.td_s = c.td_s;
@@ -1663,6 +1823,7 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
     state->point_valid[j] = true;
   }
   state->td_s = sol.td_s;
+  state->window_rejected = sol.window_off;
   return Status::Ok();
 }
 

@@ -160,9 +160,23 @@ struct FrameWindows {
 // (Tried: integrating across with the covariance inflated by the signal's
 // spread near the gap, fully correlated over it: worse, 43 of 48 frames on
 // one seed; tests/solver/dropped_polls_test.cc.)
+// The streams' ends are held: the last frame's exposure lies td after its
+// poll, and no burst follows the last poll, so the last window ends after the
+// last sample (and with td < 0 the first starts before the first sample);
+// without the hold every shot's last frame had no window and rested on the
+// tracks alone (issue 13: the EuRoC whole flight's last frame, 9 cm and 5.6
+// deg from its neighbour, ended unsolved). Up to kImuEndHoldIntervals median
+// sample intervals beyond an end, the end sample is held (zero-order); the
+// hold's error over 2 intervals (8.4 ms at 238 Hz) is the signal's change
+// there, ~0.3 mrad in a 10 rad/s^2 whip, under a frame's rotation noise.
+// Further out the window is not covered.
+constexpr int64_t kImuEndHoldIntervals = 2;
 FrameWindows PreintegrateFrameWindows(const SolverInput& input, const ImuNoiseParams& noise,
                                       double td_s,
                                       const std::vector<std::array<double, 6>>& bias = {});
+// True if PreintegrateFrameWindows's streams (the ends held as above) cover
+// [t0_ns, t1_ns]; gaps and saturation are not looked at.
+bool ImuCoversWithHeldEnds(const DecodedImu& imu, int64_t t0_ns, int64_t t1_ns);
 
 // Rotation R maximising sum_i w_i a_i . (R b_i) (Wahba's problem, unit vectors
 // a_i, b_i; Kabsch: SVD of M = sum w_i a_i b_i^T = U S V^T, R = U diag(1, 1,
