@@ -21,14 +21,8 @@ import math
 import os
 import sys
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-DEFAULT = os.path.join(HERE, "..", "..", "shared", "reference", "data", "vi",
-                       "euroc_V1_02_medium_40s_kimera")
-
-
-def load(path):
-    with open(path) as f:
-        return [list(map(float, l.split(","))) for l in f if l.strip() and not l.startswith("#")]
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from euroc_common import DEFAULT, load  # noqa: E402
 
 
 def qmul(a, b):
