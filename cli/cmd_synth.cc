@@ -249,11 +249,11 @@ void Setup(CLI::App& app) {
                               args->replay_start >= 0 || args->replay_duration > 0;
     if (replay_flags && !replay) {
       pt::cli::Fail("synth", "--replay-* / --imu-replay / --trajectory-replay need a replay "
-                    "scenario (euroc_replay), not '" + args->scenario + "'", 2);
+                    "scenario (euroc_replay), not '" + args->scenario + "'", 1);
     }
     if (replay && (args->imu_noise_scale > 0 || args->consumer_bias || args->bias_wander)) {
       pt::cli::Fail("synth", "--imu-noise-scale, --consumer-turn-on-bias and --imu-bias-wander "
-                    "do not apply to a replay: its IMU is the recording's", 2);
+                    "do not apply to a replay: its IMU is the recording's", 1);
     }
     if (replay) {
       pt::synth::ReplayOptions& r = options.replay;
@@ -316,7 +316,7 @@ void Setup(CLI::App& app) {
     if (args->images) {
       if (shot->scene.surfaces().empty()) {
         pt::cli::Fail("synth",
-                      "--images: scenario '" + options.scenario + "' has no scene to render", 2);
+                      "--images: scenario '" + options.scenario + "' has no scene to render", 1);
       }
       pt::synth::RenderOptions render;
       render.seed = options.seed;

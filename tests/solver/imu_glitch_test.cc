@@ -142,10 +142,10 @@ TEST(ImuGlitch, OneWindowFarOffCostsNoMoreThanTheWindow) {
 // (its per-frame positions and velocities are nearly free; the misfit goes
 // into the ties to the vision positions, median window chi-square 0.005), so
 // the window does not stand out there; and the bundle adjustment spreads the
-// 0.31 m/s velocity step over its neighbours until the window is 15.8x the
-// median chi-square, under the 20x that the real takes need (their clean
-// windows reach 10-14x). A robust loss on the window, not a rejection, is the
-// next step.
+// 0.31 m/s velocity step over the whole solution until the window is 15.8x
+// the median chi-square, under the 20x that the real takes need (their clean
+// windows reach 10-14x); a Huber cost on the windows over 5x the median did
+// not change it (docs/solver.md "Far-off inertial windows").
 TEST(ImuGlitch, OneSensorAtATime) {
   std::string shot;
   const SolverInput in = Load(1, &shot);
