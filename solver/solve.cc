@@ -750,6 +750,7 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
   const SolverInput kin = SubsetFrames(in, kf);
   SolveOptions ko = opt;
   ko.keyframe_stride = 1;
+  ko.init_gyro_check = false;  // keyframe windows: SolveOptions::init_gyro_check
   // More keyframes than the IMU noise estimate can take (kMaxVceUnknowns):
   // the variance factors from a probe solve on a coarser keyframe set over
   // the whole shot, then the keyframe solve at that noise. (Without it a

@@ -30,6 +30,12 @@ namespace pt {
 
 struct SolveOptions {
   bool use_imu = true;            // false: --no-imu (vision-only bundle adjustment)
+  // The init's check of each gyro step against the tracks' rotation of the
+  // pair (vi_init.cc FlagGyroDisagreement). Off in the keyframe and probe
+  // solves of a long shot: over windows of 3-12 frames the visual rotation
+  // absorbs the translation flow (EuRoC whole flight, seed 2: 70 windows
+  // flagged, none a glitch, 5.3 cm).
+  bool init_gyro_check = true;
   bool pupil_shift = true;        // false: --no-pupil-shift (central camera)
   bool fixed_focus = false;       // true: --fixed-focus (first frame's lens everywhere)
   // Threads of the parts whose results do not depend on the thread count

@@ -1678,7 +1678,9 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
                                          std::vector<std::array<double, 6>>(
                                              nf, {0, 0, 0, c.b_g[0], c.b_g[1], c.b_g[2]}));
       std::vector<std::string> flag_details;
-      const std::vector<int> flagged = FlagGyroDisagreement(rel, &w, &flag_details);
+      const std::vector<int> flagged = options.init_gyro_check
+                                           ? FlagGyroDisagreement(rel, &w, &flag_details)
+                                           : std::vector<int>{};
       if (options.progress) {
         for (const auto& d : flag_details) options.progress("init: gyro far off the tracks: " + d);
       }
