@@ -69,7 +69,8 @@ struct SolveWindow {
   int prev = 0, k = 0;
   PreintegratedImu pim;
 };
-std::vector<SolveWindow> SolveWindows(const SolveState& s, const FrameWindows& win) {
+std::vector<SolveWindow> SolveWindows(const SolveState& s, const FrameWindows& win,
+                                      bool with_rejected = false) {
   std::vector<SolveWindow> out;
   const int nf = int(s.frame_valid.size());
   int prev = -1;
@@ -79,7 +80,8 @@ std::vector<SolveWindow> SolveWindows(const SolveState& s, const FrameWindows& w
       bool covered = true;
       SolveWindow w{prev, k, {}};
       for (int m = prev; m < k; ++m) {
-        if (!win.valid[m] || (m < int(s.window_rejected.size()) && s.window_rejected[m])) {
+        if (!win.valid[m] ||
+            (!with_rejected && m < int(s.window_rejected.size()) && s.window_rejected[m])) {
           covered = false;
           break;
         }
@@ -102,21 +104,25 @@ struct ImuChi2 {
   double th = 0, vp = 0;
   int windows = 0;
 };
+// The raw preintegration residual of window w at the state (false if it
+// cannot be evaluated).
+bool WindowResidual(const SolveState& s, const SolveWindow& w, Eigen::Matrix<double, 9, 1>* r) {
+  const SE3d Ti = SE3d::FromData(s.T_W_B[w.prev].data());
+  const SE3d Tj = SE3d::FromData(s.T_W_B[w.k].data());
+  const auto& b = s.bias[w.prev];
+  return PreintegrationResidual<double>(w.pim, GravityW(), Ti.so3(), Ti.translation(),
+                                        Eigen::Vector3d(s.v_W[w.prev].data()), Tj.so3(),
+                                        Tj.translation(), Eigen::Vector3d(s.v_W[w.k].data()),
+                                        Eigen::Vector3d(b[0], b[1], b[2]),
+                                        Eigen::Vector3d(b[3], b[4], b[5]), 0.0, r);
+}
+
 ImuChi2 InertialChi2(const SolverInput& in, const SolveOptions& opt, const SolveState& s) {
   ImuChi2 c;
   const FrameWindows win = PreintegrateFrameWindows(in, opt.imu_noise, s.td_s, s.bias);
   for (const SolveWindow& w : SolveWindows(s, win)) {
-    const SE3d Ti = SE3d::FromData(s.T_W_B[w.prev].data());
-    const SE3d Tj = SE3d::FromData(s.T_W_B[w.k].data());
-    const auto& b = s.bias[w.prev];
     Eigen::Matrix<double, 9, 1> r;
-    if (!PreintegrationResidual<double>(w.pim, GravityW(), Ti.so3(), Ti.translation(),
-                                        Eigen::Vector3d(s.v_W[w.prev].data()), Tj.so3(),
-                                        Tj.translation(), Eigen::Vector3d(s.v_W[w.k].data()),
-                                        Eigen::Vector3d(b[0], b[1], b[2]),
-                                        Eigen::Vector3d(b[3], b[4], b[5]), 0.0, &r)) {
-      continue;
-    }
+    if (!WindowResidual(s, w, &r)) continue;
     const Eigen::LLT<Eigen::Matrix3d> lth(w.pim.cov.topLeftCorner<3, 3>());
     const Eigen::LLT<Eigen::Matrix<double, 6, 6>> lvp(w.pim.cov.bottomRightCorner<6, 6>());
     if (lth.info() != Eigen::Success || lvp.info() != Eigen::Success) continue;
@@ -134,11 +140,12 @@ ImuChi2 InertialChi2(const SolverInput& in, const SolveOptions& opt, const Solve
 // windows, which is scale-free (the IMU noise may still be off by 5x before
 // its estimate). X_w > kWindowRejectFactor x median: left out (window_rejected
 // for every frame window it spans), like a gap: the frames either side rest on
-// the tracks there, the biases stay linked by their random walk. The factor
-// is the chi-square_9 quantile at 1 - 1e-6 over its median (44.81 / 8.343): a
-// window at the model's noise is left out once in 10^6. Recomputed at every
-// call from the windows not yet rejected plus the rejected ones (a window
-// comes back when it agrees again). One 20 ms glitch of 2 rad/s and 15 m/s^2 on
+// the tracks there, the biases stay linked by their random walk. The factor,
+// 20, is not chi-square_9's (5.37 at 1 - 1e-6): the windows' chi-squares are
+// far from chi-square_9 (clean windows reach 5.4x on the ideal handheld, 10.3x
+// on the real take, 14.1x on the EuRoC cut; docs/solver.md "Far-off inertial
+// windows"). Recomputed at every call over all covered windows, the rejected
+// ones included (a window comes back when it agrees again). One 20 ms glitch of 2 rad/s and 15 m/s^2 on
 // a 48-frame handheld: 43/48 frames, 4.9 mm, 1.58 deg (degraded) before;
 // ctest -R solver/imu_glitch.
 constexpr double kWindowRejectFactor = 20.0;
@@ -151,22 +158,12 @@ struct WindowRejection {
 WindowRejection RejectImuWindows(const SolverInput& in, const SolveOptions& opt, SolveState* s) {
   WindowRejection out;
   const int nf = int(in.frames.size());
-  SolveState all = *s;
-  all.window_rejected.clear();  // every covered window, rejected ones included
   const FrameWindows win = PreintegrateFrameWindows(in, opt.imu_noise, s->td_s, s->bias);
   std::vector<std::pair<SolveWindow, double>> chi;
-  for (SolveWindow& w : SolveWindows(all, win)) {
-    const SE3d Ti = SE3d::FromData(s->T_W_B[w.prev].data());
-    const SE3d Tj = SE3d::FromData(s->T_W_B[w.k].data());
-    const auto& b = s->bias[w.prev];
+  // Every covered window, the ones rejected so far included.
+  for (SolveWindow& w : SolveWindows(*s, win, /*with_rejected=*/true)) {
     Eigen::Matrix<double, 9, 1> r;
-    if (!PreintegrationResidual<double>(w.pim, GravityW(), Ti.so3(), Ti.translation(),
-                                        Eigen::Vector3d(s->v_W[w.prev].data()), Tj.so3(),
-                                        Tj.translation(), Eigen::Vector3d(s->v_W[w.k].data()),
-                                        Eigen::Vector3d(b[0], b[1], b[2]),
-                                        Eigen::Vector3d(b[3], b[4], b[5]), 0.0, &r)) {
-      continue;
-    }
+    if (!WindowResidual(*s, w, &r)) continue;
     const Eigen::LDLT<Eigen::Matrix<double, 9, 9>> l(w.pim.cov);
     if (l.info() != Eigen::Success) continue;
     const double x = r.dot(l.solve(r));
