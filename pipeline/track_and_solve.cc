@@ -43,8 +43,28 @@ void TrackAndSolveController::Progress(const std::string& line) const {
 }
 
 Status TrackAndSolveController::PrepareOutput() {
-  // The output folder before any work (issue 15).
-  return PrepareOutputFolder(options_.out_dir);
+  // The output folder before any work (issue 15), then the run's one set
+  // with its marker: every file the run writes is in it (file comment).
+  const Status st = PrepareOutputFolder(options_.out_dir);
+  if (!st.ok()) return st;
+  set_ = std::make_unique<OutputSet>(options_.out_dir);
+  return set_->Begin();
+}
+
+std::string TrackAndSolveController::SetPath(const std::string& name) {
+  const std::string temp = set_->TempPath(name);
+  final_names_.emplace_back(temp, (fs::path(options_.out_dir) / name).string());
+  return temp;
+}
+
+std::string TrackAndSolveController::FinalNames(std::string line) const {
+  for (const auto& [temp, final_name] : final_names_) {
+    for (size_t at = line.find(temp); at != std::string::npos;
+         at = line.find(temp, at + final_name.size())) {
+      line.replace(at, temp.size(), final_name);
+    }
+  }
+  return line;
 }
 
 bool TrackAndSolveController::NeedsTracking() const {
@@ -55,12 +75,9 @@ bool TrackAndSolveController::NeedsTracking() const {
 
 Status TrackAndSolveController::TrackImages() {
   // No tracks yet: track the images first, with the tracker's defaults.
-  std::error_code ec;
-  fs::create_directories(options_.out_dir, ec);
-  if (ec) return Status::Fail(options_.out_dir + ": cannot create: " + ec.message());
-  options_.solve.tracks_path = (fs::path(options_.out_dir) / "tracks.csv").string();
+  options_.solve.tracks_path = SetPath("tracks.csv");
   Note("solve: " + ShotPath(options_.shot_dir, "tracks.csv") + " not found: tracking " +
-       ShotPath(options_.shot_dir, "images") + " into " + options_.solve.tracks_path);
+       ShotPath(options_.shot_dir, "images") + " into " + FinalNames(options_.solve.tracks_path));
   auto tr = tracker::TrackShot(options_.shot_dir, options_.track, options_.track_progress);
   if (!tr.ok()) return Status::Fail(tr.error());
   for (const auto& w : tr->warnings) Note("track: warning: " + w);
@@ -79,13 +96,18 @@ Status TrackAndSolveController::Solve() {
   auto res = SolveShot(options_.shot_dir, options_.solve, &result_.input);
   if (!res.ok()) return Status::Fail(res.error());
   result_.solve = std::move(res.value());
-  result_.tracks_path = options_.solve.tracks_path;
+  // The tracks were read from their temporary names: the messages name
+  // the files as they will be.
+  for (auto& w : result_.solve.warnings) w = FinalNames(w);
+  for (auto& w : result_.input.warnings) w = FinalNames(w);
+  result_.tracks_path = FinalNames(options_.solve.tracks_path);
   return Status::Ok();
 }
 
 Status TrackAndSolveController::WriteFirstPass() {
   const std::string first_dir = (fs::path(options_.out_dir) / "first_pass").string();
-  const Status st = WriteSolveOutputs(first_dir, result_.input, result_.solve, options_.solve);
+  const Status st =
+      WriteSolveOutputsTo(set_.get(), result_.input, result_.solve, options_.solve, "first_pass/");
   if (!st.ok()) return st;
   result_.first_solve_rms_px = result_.solve.rms_px;
   result_.first_solve_points = result_.solve.landmarks;
@@ -98,17 +120,18 @@ Status TrackAndSolveController::WriteFirstPass() {
 
 Status TrackAndSolveController::SecondPass() {
   // Re-find the features with the first solve, as written (track_and_solve.h).
-  auto solved = tracker::ReadSolvedScene((fs::path(options_.out_dir) / "first_pass").string());
+  auto solved = tracker::ReadSolvedScene(set_->TempPath("first_pass/camera.csv"),
+                                         set_->TempPath("first_pass/points.csv"));
   if (!solved.ok()) return Status::Fail(solved.error());
   auto sp = tracker::SecondPass(options_.shot_dir, first_pass_, *solved, options_.track,
                                 options_.second_pass_options, options_.second_pass_progress);
   if (!sp.ok()) return Status::Fail(sp.error());
   for (const auto& w : sp->warnings) Note("track: warning: " + w);
-  options_.solve.tracks_path = (fs::path(options_.out_dir) / "tracks_second_pass.csv").string();
+  options_.solve.tracks_path = SetPath("tracks_second_pass.csv");
   const Status ts = tracker::WriteTracksCsv(options_.solve.tracks_path, sp->observations);
   if (!ts.ok()) return ts;
   Progress("solve: second pass: " + tracker::SecondPassSummary(sp->stats) + " -> " +
-           options_.solve.tracks_path + "; solving again");
+           FinalNames(options_.solve.tracks_path) + "; solving again");
   result_.second_pass = sp->stats;
   return Status::Ok();
 }
@@ -135,17 +158,17 @@ bool TrackAndSolveController::StMapsWithinBudget(std::string* why) const {
 }
 
 Status TrackAndSolveController::WriteOutputs() {
-  // camera.csv, points.csv, report.json and nuke.chan as one set: all
-  // renamed into place when all are written (issue 15).
-  OutputSet set(options_.out_dir);
+  // camera.csv, points.csv, report.json and nuke.chan into the run's set,
+  // renamed into place with the rest of it when all are written (issue 15).
+  OutputSet& set = *set_;
   const Status st = WriteSolveOutputsTo(&set, result_.input, result_.solve, options_.solve);
   if (!st.ok()) return st;
   const Status cs =
       ExportNukeChan(options_.shot_dir, set.TempPath("camera.csv"), set.TempPath("nuke.chan"));
   if (!cs.ok()) return cs;
-  // The other exports, from the same temporary files, as a set of their own.
-  OutputSet exports(options_.out_dir);
-  Status es = Status::Ok();
+  // The other exports, from the same temporary files; when they fail,
+  // their files leave the set and the rest stands.
+  const size_t exports_mark = set.Mark();
   bool write_exports = !options_.export_formats.empty();
   if (write_exports) {
     int solved = 0;
@@ -180,8 +203,9 @@ Status TrackAndSolveController::WriteOutputs() {
     e.threads = std::max(1, options_.solve.num_threads);
     e.stmap_progress = options_.export_progress;
     if (!e.formats.empty()) {
-      auto w = WriteExports(e, &exports);
+      auto w = WriteExports(e, &set);
       if (!w.ok()) {
+        set.DiscardSince(exports_mark);
         Note("solve: warning: exports not written: " + w.error());
         write_exports = false;
       } else {
@@ -190,11 +214,8 @@ Status TrackAndSolveController::WriteOutputs() {
     }
   }
   const Status committed = set.Commit();
-  if (!committed.ok() || !write_exports) {
-    result_.exports.clear();
-    return committed;
-  }
-  return exports.Commit();
+  if (!committed.ok() || !write_exports) result_.exports.clear();
+  return committed;
 }
 
 Result<TrackAndSolveResult> TrackAndSolveController::Run() {

@@ -1,50 +1,58 @@
 // The solve job end to end, as a library (`pupiltrack solve` is a thin
 // front end over it; ../shared/DESIGN.md "pipeline"):
 //
-//   PrepareOutput  OUT usable before any work (solver/outputs.h)
+//   PrepareOutput  OUT usable before any work (solver/outputs.h), and the
+//                  run's OutputSet begun: OUT/.pupiltrack_incomplete
+//                  written. Every file below is written into that one set
+//                  under a temporary name (NAME.partial) and renamed into
+//                  place with the others only when the whole run is done,
+//                  so a run killed at any stage leaves the previous
+//                  complete set, the marker and its .partial files; one
+//                  that fails cleanly leaves the previous set alone and
+//                  removes its own files and the marker.
 //   TrackImages    only when the shot has images/ and no tracks.csv and no
 //                  --tracks was given: the tracker's defaults ->
 //                  OUT/tracks.csv (tracker/tracker.h)
 //   Solve          the solve of those tracks (solver/solve.h SolveShot)
 //   and, when TrackImages ran and options.second_pass:
 //   WriteFirstPass the first solve -> OUT/first_pass/ (camera.csv,
-//                  points.csv, report.json; committed as a set)
-//   SecondPass     features re-found with that solve, read back from
-//                  OUT/first_pass/ (tracker/second_pass.h) ->
+//                  points.csv, report.json)
+//   SecondPass     features re-found with that solve, read back from those
+//                  files (tracker/second_pass.h) ->
 //                  OUT/tracks_second_pass.csv
 //   Solve          again, of those tracks
-//   WriteOutputs   OUT/camera.csv, points.csv, report.json and nuke.chan as
-//                  one set: written under temporary names, renamed into
-//                  place when all four are complete (OutputSet); nuke.chan
-//                  from the temporary camera.csv (exports/nuke_chan.h), so
-//                  it is what `pupiltrack export` writes from the solve.
-//                  Then the other exports (options.export_formats,
-//                  exports/export_all.h: nuke.nk, points.obj,
-//                  blender_camera.py, stmaps/) as a second set, written
-//                  from the same temporary files before either is renamed,
-//                  committed right after the first; when they fail (or no
-//                  frame was solved) the solve's own set still stands and a
-//                  note says why the exports are missing.
+//   WriteOutputs   OUT/camera.csv, points.csv, report.json and nuke.chan;
+//                  nuke.chan from the temporary camera.csv
+//                  (exports/nuke_chan.h), so it is what `pupiltrack export`
+//                  writes from the solve. Then the other exports
+//                  (options.export_formats, exports/export_all.h: nuke.nk,
+//                  points.obj, blender_camera.py, stmaps/, opentrackio.jsonl,
+//                  report.html) from the same temporary files; when they
+//                  fail (or no frame was solved) their files leave the set,
+//                  the rest of it stands and a note says why the exports
+//                  are missing. Then the whole set is renamed into place.
 //
 // Each stage is a method of TrackAndSolveController; Run() is the chain.
 // Between the passes the solve reads its tracks from the file the stage
-// before wrote, and the second pass reads the first solve from
-// OUT/first_pass/: the written files round their values (4 decimals for
-// pixels, 10 for metres), and reading them back is what makes the second
-// pass and the re-solve see exactly what a user re-running them from the
-// files would (`pupiltrack track --second-pass`, `pupiltrack solve
-// --tracks`). SolveShot also loads the shot's lens and inertial files again
+// before wrote, and the second pass reads the first solve from its written
+// files (under their temporary names): the written files round their
+// values (4 decimals for pixels, 10 for metres), and reading them back is
+// what makes the second pass and the re-solve see exactly what a user
+// re-running them from the files would (`pupiltrack track --second-pass`,
+// `pupiltrack solve --tracks`). SolveShot also loads the shot's lens and inertial files again
 // for the re-solve (a few milliseconds on a shot of hundreds of frames).
 //
 // Never reads truth/. Deterministic as the solve is (SolveOptions).
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "core/result.h"
+#include "solver/outputs.h"
 #include "solver/solve.h"
 #include "tracker/second_pass.h"
 #include "tracker/tracker.h"
@@ -129,8 +137,16 @@ class TrackAndSolveController {
   void Note(const std::string& line) const;
   void Progress(const std::string& line) const;
 
+  // set_->TempPath(name), remembered with the name's final path.
+  std::string SetPath(const std::string& name);
+  // `line` with every temporary path of SetPath replaced by its final one.
+  std::string FinalNames(std::string line) const;
+
   TrackAndSolveOptions options_;
   TrackAndSolveResult result_;
+  // Every file of the run (PrepareOutput; committed by WriteOutputs).
+  std::unique_ptr<OutputSet> set_;
+  std::vector<std::pair<std::string, std::string>> final_names_;  // temp, final
   std::vector<tracker::TrackObservation> first_pass_;  // TrackImages' observations
 };
 

@@ -264,20 +264,43 @@ Status WriteReportJson(const std::string& path, const SolverInput& in, const Sol
   return WriteText(path, j.dump(1) + "\n");
 }
 
+namespace {
+// Removes DIR/name.partial when it is a file (a folder of a temporary name
+// is not one a set wrote).
+void RemovePartial(const std::string& dir, const std::string& name) {
+  std::error_code ec;
+  const std::string p = ShotPath(dir, name + ".partial");
+  if (std::filesystem::is_regular_file(std::filesystem::symlink_status(p, ec))) {
+    std::filesystem::remove(p, ec);
+  }
+}
+}  // namespace
+
 OutputSet::~OutputSet() {
   if (committed_) return;
   std::error_code ec;
-  // Only files: a folder of a temporary name is not one this set wrote.
-  for (const auto& n : names_) {
-    const std::string p = ShotPath(dir_, n + ".partial");
-    if (std::filesystem::is_regular_file(std::filesystem::symlink_status(p, ec))) {
-      std::filesystem::remove(p, ec);
-    }
-  }
+  for (const auto& n : names_) RemovePartial(dir_, n);
   // Deepest first; a folder that is not empty (files of others) stays.
   for (auto it = created_dirs_.rbegin(); it != created_dirs_.rend(); ++it) {
     std::filesystem::remove(*it, ec);
   }
+  if (began_) std::filesystem::remove(ShotPath(dir_, kIncompleteMarker), ec);
+}
+
+Status OutputSet::Begin() {
+  const Status st = WriteText(
+      ShotPath(dir_, kIncompleteMarker),
+      "pupiltrack: a run is writing into this folder; if this file stays, the run did not "
+      "finish: its files are the *.partial ones, the others are of the previous complete run\n");
+  if (st.ok()) began_ = true;
+  return st;
+}
+
+void OutputSet::DiscardSince(size_t mark) {
+  if (mark >= names_.size()) return;
+  for (size_t i = mark; i < names_.size(); ++i) RemovePartial(dir_, names_[i]);
+  names_.resize(mark);
+  // Folders created for them stay until the set ends (removed then if empty).
 }
 
 std::string OutputSet::TempPath(const std::string& name) {
@@ -311,6 +334,10 @@ Status OutputSet::Commit() {
     if (ec) return Status::Fail(ShotPath(dir_, n) + ": cannot rename into place: " + ec.message());
   }
   std::error_code ec;
+  // Folders created for names discarded since (DiscardSince), when empty.
+  for (auto it = created_dirs_.rbegin(); it != created_dirs_.rend(); ++it) {
+    std::filesystem::remove(*it, ec);
+  }
   std::filesystem::remove(marker, ec);
   committed_ = true;
   return Status::Ok();
@@ -327,12 +354,12 @@ Status PrepareOutputFolder(const std::string& out_dir) {
 }
 
 Status WriteSolveOutputsTo(OutputSet* set, const SolverInput& in, const SolveResult& res,
-                           const SolveOptions& opt) {
-  Status s = WriteCameraCsv(set->TempPath("camera.csv"), in, res);
+                           const SolveOptions& opt, const std::string& prefix) {
+  Status s = WriteCameraCsv(set->TempPath(prefix + "camera.csv"), in, res);
   if (!s.ok()) return s;
-  s = WritePointsCsv(set->TempPath("points.csv"), in, res);
+  s = WritePointsCsv(set->TempPath(prefix + "points.csv"), in, res);
   if (!s.ok()) return s;
-  return WriteReportJson(set->TempPath("report.json"), in, res, opt);
+  return WriteReportJson(set->TempPath(prefix + "report.json"), in, res, opt);
 }
 
 Status WriteSolveOutputs(const std::string& out_dir, const SolverInput& in, const SolveResult& res,

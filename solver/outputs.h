@@ -35,6 +35,13 @@ Status WriteReportJson(const std::string& path, const SolverInput& input, const 
 // files when destroyed; nothing else in DIR is ever touched. A name may have
 // folders ("stmaps/undistort.exr"): TempPath creates the ones missing, and an
 // uncommitted set removes those it created when they are empty again.
+// Begin() writes the marker at the start of a run that writes a set over
+// a long time (the images path: tracks, first pass, second pass, solve,
+// exports): a run killed at any point then leaves the marker naming the
+// .partial files beside the previous complete set; a run that fails
+// cleanly removes its .partial files and the marker it wrote. Mark() and
+// DiscardSince(mark) drop the files registered after a mark (an optional
+// part of the set that failed, e.g. the exports) without touching the rest.
 class OutputSet {
  public:
   explicit OutputSet(std::string dir) : dir_(std::move(dir)) {}
@@ -42,6 +49,9 @@ class OutputSet {
   OutputSet& operator=(const OutputSet&) = delete;
   ~OutputSet();
   std::string TempPath(const std::string& name);
+  Status Begin();
+  size_t Mark() const { return names_.size(); }
+  void DiscardSince(size_t mark);
   Status Commit();
   static constexpr const char* kIncompleteMarker = ".pupiltrack_incomplete";
 
@@ -50,15 +60,17 @@ class OutputSet {
   std::vector<std::string> names_;
   std::vector<std::string> created_dirs_;  // by TempPath, in creation order
   bool committed_ = false;
+  bool began_ = false;  // Begin() wrote the marker
 };
 
 // Checks that `out_dir` is usable before any work: creates it if needed;
 // fails (naming it) when it is a file or cannot be created.
 Status PrepareOutputFolder(const std::string& out_dir);
 
-// The three files into `set` (temporary names; the caller commits).
+// The three files into `set` (temporary names; the caller commits), named
+// prefix + "camera.csv" etc. ("first_pass/": in that folder of the set).
 Status WriteSolveOutputsTo(OutputSet* set, const SolverInput& input, const SolveResult& res,
-                           const SolveOptions& options);
+                           const SolveOptions& options, const std::string& prefix = "");
 // Creates `out_dir` if needed and writes the three files as one OutputSet.
 Status WriteSolveOutputs(const std::string& out_dir, const SolverInput& input,
                          const SolveResult& res, const SolveOptions& options);

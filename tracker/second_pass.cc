@@ -49,11 +49,16 @@ Result<std::vector<TrackObservation>> ReadTracksCsv(const std::string& path) {
 }
 
 Result<SolvedScene> ReadSolvedScene(const std::string& solve_dir) {
-  using R = Result<SolvedScene>;
   namespace fs = std::filesystem;
-  auto cameras = ReadCameraCsv((fs::path(solve_dir) / "camera.csv").string());
+  return ReadSolvedScene((fs::path(solve_dir) / "camera.csv").string(),
+                         (fs::path(solve_dir) / "points.csv").string());
+}
+
+Result<SolvedScene> ReadSolvedScene(const std::string& camera_csv, const std::string& points_csv) {
+  using R = Result<SolvedScene>;
+  auto cameras = ReadCameraCsv(camera_csv);
   if (!cameras.ok()) return R::Fail(cameras.error());
-  auto points = ReadPointsCsv((fs::path(solve_dir) / "points.csv").string());
+  auto points = ReadPointsCsv(points_csv);
   if (!points.ok()) return R::Fail(points.error());
   SolvedScene s;
   for (const CameraRow& c : *cameras) {

@@ -74,6 +74,8 @@ struct SolvedScene {
 // frames increasing, quaternions of unit norm within 1e-3;
 // core/points_csv.h: no point twice). Errors name the file, line and column.
 Result<SolvedScene> ReadSolvedScene(const std::string& solve_dir);
+// The same from the two files by path (a set still under temporary names).
+Result<SolvedScene> ReadSolvedScene(const std::string& camera_csv, const std::string& points_csv);
 
 // A tracks.csv (frame,track,u,v; read by core/tracks_csv.h: a pair given
 // twice is an error naming both lines) as the tracker's observations.

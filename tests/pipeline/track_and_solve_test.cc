@@ -121,6 +121,52 @@ TEST(TrackAndSolve, ImagesAreTrackedSolvedReFoundAndSolvedAgain) {
   EXPECT_EQ(j["residuals"]["inliers"], r->solve.inliers);
 }
 
+// The run's files are one set (issue 15): while it runs, the folder holds
+// the previous complete set, the marker and the run's .partial files, so a
+// run killed at that moment leaves exactly that (a kill runs no code: what
+// the folder holds at a stage is what a kill there leaves). Checked at the
+// first solve's and the second pass's lines, over a previous complete set
+// and a file of the user's; at the end every file is the run's.
+TEST(TrackAndSolve, AKilledRunLeavesThePreviousSetAndItsMarker) {
+  std::vector<std::string> lines;
+  TrackAndSolveOptions o = Options("killed", &lines);
+  o.solve.compute_covariance = false;
+  const fs::path out(o.out_dir);
+  const std::vector<std::string> previous = {"tracks.csv",       "camera.csv",
+                                             "points.csv",       "report.json",
+                                             "nuke.chan",        "tracks_second_pass.csv",
+                                             "first_pass/camera.csv"};
+  fs::create_directories(out / "first_pass");
+  for (const auto& f : previous) std::ofstream(out / f) << "previous " << f << "\n";
+  std::ofstream(out / "keep.txt") << "the user's\n";
+  std::vector<std::string> checked;
+  o.progress = [&](const std::string& line) {
+    lines.push_back(line);
+    const bool first = line.rfind("solve: first solve", 0) == 0;
+    const bool second = line.rfind("solve: second pass", 0) == 0;
+    if (!first && !second) return;
+    checked.push_back(line);
+    EXPECT_TRUE(fs::exists(out / ".pupiltrack_incomplete")) << line;
+    for (const auto& f : previous) EXPECT_EQ(Slurp(out / f), "previous " + f + "\n") << f;
+    EXPECT_TRUE(fs::exists(out / "tracks.csv.partial"));
+    EXPECT_TRUE(fs::exists(out / "first_pass" / "camera.csv.partial"));
+    EXPECT_FALSE(fs::exists(out / "first_pass" / "points.csv"));
+    EXPECT_EQ(fs::exists(out / "tracks_second_pass.csv.partial"), second) << line;
+  };
+  auto r = TrackAndSolve(o);
+  ASSERT_TRUE(r.ok()) << r.error();
+  EXPECT_EQ(checked.size(), 2u);
+  // The messages name the files by their final names.
+  EXPECT_EQ(r->tracks_path, (out / "tracks_second_pass.csv").string());
+  EXPECT_FALSE(Has(lines, ".partial"));
+  EXPECT_FALSE(Has(r->solve.warnings, ".partial"));
+  for (const auto& f : previous) EXPECT_NE(Slurp(out / f), "previous " + f + "\n") << f;
+  EXPECT_EQ(Slurp(out / "tracks.csv").rfind("frame,track,u,v\n", 0), 0u);
+  EXPECT_EQ(Slurp(out / "keep.txt"), "the user's\n");
+  ExpectCommitted(out);
+  ExpectCommitted(out / "first_pass");
+}
+
 TEST(TrackAndSolve, SinglePassStopsAfterTheFirstSolve) {
   std::vector<std::string> lines;
   TrackAndSolveOptions o = Options("single_pass", &lines);
@@ -255,6 +301,8 @@ TEST(TrackAndSolve, AMissingTracksFileIsAnErrorNamingIt) {
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().find(o.solve.tracks_path), std::string::npos) << r.error();
   EXPECT_FALSE(fs::exists(fs::path(o.out_dir) / "camera.csv"));
+  // A run that fails cleanly removes its own marker (and has no files).
+  ExpectCommitted(o.out_dir);
 }
 
 }  // namespace

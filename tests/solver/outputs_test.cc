@@ -73,6 +73,43 @@ TEST(SolveOutputs, UnfinishedSetLeavesThePreviousOne) {
   EXPECT_EQ(Read(d / "camera.csv"), "new\n");
 }
 
+// Begin(): the marker from the start (a run killed before Commit leaves
+// it beside its .partial files); a set that ends uncommitted removes the
+// marker it wrote; DiscardSince drops the files registered after a mark
+// (and, at Commit, the folders made for them), the rest is committed.
+TEST(SolveOutputs, BegunSetMarksTheRunAndDiscardsAFailedPart) {
+  const fs::path d = Scratch("begun");
+  std::ofstream(d / "camera.csv") << "previous\n";
+  const fs::path marker = d / OutputSet::kIncompleteMarker;
+  {
+    OutputSet set(d.string());
+    ASSERT_TRUE(set.Begin().ok());
+    EXPECT_TRUE(fs::exists(marker));
+    std::ofstream(set.TempPath("camera.csv")) << "new\n";
+  }
+  EXPECT_FALSE(fs::exists(marker));
+  EXPECT_EQ(Read(d / "camera.csv"), "previous\n");
+  EXPECT_EQ(CountPartial(d), 0);
+  {
+    OutputSet set(d.string());
+    ASSERT_TRUE(set.Begin().ok());
+    std::ofstream(set.TempPath("camera.csv")) << "new\n";
+    const size_t mark = set.Mark();
+    std::ofstream(set.TempPath("stmaps/undistort.exr")) << "map\n";
+    std::ofstream(set.TempPath("nuke.nk")) << "nk\n";
+    EXPECT_TRUE(fs::exists(marker));
+    set.DiscardSince(mark);
+    EXPECT_FALSE(fs::exists(d / "nuke.nk.partial"));
+    EXPECT_FALSE(fs::exists(d / "stmaps" / "undistort.exr.partial"));
+    ASSERT_TRUE(set.Commit().ok());
+  }
+  EXPECT_EQ(Read(d / "camera.csv"), "new\n");
+  EXPECT_FALSE(fs::exists(d / "nuke.nk"));
+  EXPECT_FALSE(fs::exists(d / "stmaps"));
+  EXPECT_FALSE(fs::exists(marker));
+  EXPECT_EQ(CountPartial(d), 0);
+}
+
 TEST(SolveOutputs, OutputFolderThatIsAFileIsRefused) {
   const fs::path d = Scratch("file");
   const fs::path f = d / "out";
