@@ -159,6 +159,8 @@ EvalResult ScoreTrajectory(const std::vector<CameraRow>& estimate,
   r.position_rmse_m = std::sqrt(sp / n);
   r.rotation_rmse_deg = std::sqrt(sr / n);
   r.gravity_rmse_deg = std::sqrt(sg / n);
+  r.rotation_shape_rmse_deg =
+      AlignAndScore(est, tru, AlignMode::kRigidFromRotations, min_spread_m).rotation_rmse_deg;
   // Scale: from a similarity fit, when the positions span enough.
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const CameraRow& c : tru) mean += c.t;
@@ -331,6 +333,7 @@ std::string EvalJson(const EvalResult& r) {
   j["position_max_m"] = r.position_max_m;
   j["rotation_rmse_deg"] = r.rotation_rmse_deg;
   j["rotation_max_deg"] = r.rotation_max_deg;
+  j["rotation_shape_rmse_deg"] = r.rotation_shape_rmse_deg;
   j["gravity_rmse_deg"] = r.gravity_rmse_deg;
   j["gravity_max_deg"] = r.gravity_max_deg;
   j["scale_error"] = r.scale_error ? nlohmann::json(*r.scale_error) : nlohmann::json(nullptr);
@@ -378,11 +381,12 @@ std::string EvalSummary(const EvalResult& r) {
   std::snprintf(buf, sizeof(buf),
                 "%d frames matched; alignment %s (%s), scale %.6f, yaw %.4f deg\n"
                 "position RMSE %.6f m, max %.6f m (path %.3f m)\n"
-                "rotation RMSE %.5f deg, max %.5f deg; gravity RMSE %.5f deg, max %.5f deg\n",
+                "rotation RMSE %.5f deg, max %.5f deg; gravity RMSE %.5f deg, max %.5f deg\n"
+                "rotation shape (a constant rotation removed) RMSE %.5f deg\n",
                 r.matched_frames, r.vision_only ? "similarity" : "yaw+translation",
                 r.mode_reason.c_str(), r.scale, r.yaw_deg, r.position_rmse_m, r.position_max_m,
                 r.path_length_m, r.rotation_rmse_deg, r.rotation_max_deg, r.gravity_rmse_deg,
-                r.gravity_max_deg);
+                r.gravity_max_deg, r.rotation_shape_rmse_deg);
   s += buf;
   if (r.vision_only && r.scale <= 0) {
     s += "scale <= 0: the solve's positions run against its rotations (the solve is not a "

@@ -103,6 +103,10 @@ struct EvalResult {
   double min_spread_m = 0.05;
   double position_rmse_m = 0, position_max_m = 0;
   double rotation_rmse_deg = 0, rotation_max_deg = 0;
+  // The rotations' shape: their RMSE after the best constant rotation
+  // (AlignAndScore kRigidFromRotations), whatever the alignment above; the
+  // yaw gauge and the tilt removed (issue 17's rotation target, <= 0.02 deg).
+  double rotation_shape_rmse_deg = 0;
   double gravity_rmse_deg = 0, gravity_max_deg = 0;
   // 1 / s_similarity - 1; absent when the positions span less than
   // min_spread_m (a nodal pan: no scale to measure).

@@ -33,12 +33,6 @@ double SampleSpacing(const std::vector<ImuSample>& s, size_t n) {
   return count > 0 ? span / count : 0.0;
 }
 
-// Per-sample noise variance diag(sigma^2) / h_n (sigma2 = density^2).
-inline Vector3d SampleVariance(const Vector3d& sigma2, const std::vector<ImuSample>& s, size_t n) {
-  const double h = SampleSpacing(s, n);
-  return h > 0.0 ? Vector3d(sigma2 * (1.0 / h)) : Vector3d::Zero();
-}
-
 void CheckStream(const std::vector<ImuSample>& s, const char* name, int64_t t0, int64_t t1) {
   if (s.empty()) {
     throw std::invalid_argument(std::string("PreintegrateTwoClock: no ") + name + " samples");

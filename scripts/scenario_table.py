@@ -10,7 +10,13 @@ the issue's target for that row and whether it is met.
 
 Targets (issue 5, section 4; generator default noise):
   default solve, every scenario: inlier reprojection RMS within 15% of the track noise
-    sigma (truth/params.json tracks.sigma_px); rotation RMSE <= 0.02 deg; scale and
+    sigma (truth/params.json tracks.sigma_px); the rotations' shape (RMSE after the
+    best constant rotation, eval.json rotation_shape_rmse_deg) <= 0.02 deg and the
+    gravity (tilt) error within 3 reported tilt sigmas (report.json
+    gravity_tilt.sigma_deg): issue 17's settled rotation targets, which replace issue
+    5's rotation RMSE <= 0.02 deg (the yaw is a gauge and the tilt cannot be told from
+    the horizontal accelerometer bias; the rotation RMSE after the position yaw stays
+    in the table as information); scale and
     time-offset errors within 3 reported sigmas, accel/gyro turn-on bias errors within
     3 reported sigmas (report.json biases.*_first vs truth/params.json imu.*.bias_initial);
   position RMSE <= 2 mm (handheld, focus_pull), <= 5 mm (nodal_pan), <= 0.15% of the
@@ -260,9 +266,17 @@ def targets(row, default_row):
         if sigma and rms is not None:
             items.append("RMS within 15%% of %.2g px: %s" %
                          (sigma, check(abs(rms - sigma) <= REPROJ_TOLERANCE * sigma)))
-        rot = ev.get("rotation_rmse_deg")
-        items.append("rot <= %.2f deg: %s" % (ROTATION_TARGET_DEG,
-                                              check(rot is not None and rot <= ROTATION_TARGET_DEG)))
+        shape = ev.get("rotation_shape_rmse_deg")
+        items.append("rot shape <= %.2f deg: %s" %
+                     (ROTATION_TARGET_DEG,
+                      check(shape is not None and shape <= ROTATION_TARGET_DEG)))
+        grav = ev.get("gravity_rmse_deg")
+        tilt_sigma = (rep.get("gravity_tilt") or {}).get("sigma_deg")
+        if grav is not None and tilt_sigma:
+            items.append("tilt within 3 sigma: %s (%.1f sigma)" %
+                         (check(grav <= SIGMA_K * tilt_sigma), grav / tilt_sigma))
+        else:
+            items.append("tilt within 3 sigma: **NO** (no tilt sigma reported)")
         pos = ev.get("position_rmse_m")
         if scen in POSITION_TARGET_M:
             t = POSITION_TARGET_M[scen]
@@ -316,18 +330,19 @@ def targets(row, default_row):
     return "; ".join(items) if items else "-"
 
 
-HEADER = ("| scenario | flags | frames solved | reproj RMS px | rot RMSE deg | pos RMSE | "
-          "gravity err deg | scale err % | td err ms | solve wall s | peak MB | target |")
-RULE = "|" + "---|" * 12
+HEADER = ("| scenario | flags | frames solved | reproj RMS px | rot shape deg | rot RMSE deg | "
+          "pos RMSE | gravity err deg | scale err % | td err ms | solve wall s | peak MB | "
+          "target |")
+RULE = "|" + "---|" * 13
 
 
 def table_row(row, default_row):
     cells = [row["scenario"], row["flags"]]
     if "skip" in row:
-        cells += ["skipped: " + row["skip"]] + ["-"] * 9
+        cells += ["skipped: " + row["skip"]] + ["-"] * 10
         return "| " + " | ".join(cells) + " |"
     if "error" in row and "report" not in row:
-        cells += ["**failed**: " + md_escape(row["error"])] + ["-"] * 6
+        cells += ["**failed**: " + md_escape(row["error"])] + ["-"] * 7
         cells += [fmt(row.get("wall_s"), 1), fmt(row.get("mem_mb"), 0), targets(row, default_row)]
         return "| " + " | ".join(cells) + " |"
     rep = row["report"]
@@ -336,8 +351,9 @@ def table_row(row, default_row):
     cells.append("%s/%s" % (fr.get("solved", "?"), fr.get("total", "?")))
     cells.append(fmt((rep.get("residuals") or {}).get("rms_px"), 3))
     if "error" in row:  # eval failed
-        cells += ["**eval failed**: " + md_escape(row["error"])] + ["-"] * 4
+        cells += ["**eval failed**: " + md_escape(row["error"])] + ["-"] * 5
     else:
+        cells.append(fmt(ev.get("rotation_shape_rmse_deg"), 4))
         cells.append(fmt(ev.get("rotation_rmse_deg"), 4))
         pos = ev.get("position_rmse_m")
         path = ev.get("path_length_m")
@@ -463,9 +479,9 @@ def main():
                 log("[%d/%d] %s %s: %s" % (k, n_runs, scen, flag, row["error"]))
             else:
                 ev = row["eval"]
-                log("[%d/%d] %s %s: %.1f s, rot %.4f deg, pos %.2f mm" %
-                    (k, n_runs, scen, flag, row["wall_s"], ev["rotation_rmse_deg"],
-                     ev["position_rmse_m"] * 1e3))
+                log("[%d/%d] %s %s: %.1f s, rot shape %.4f deg, rot %.4f deg, pos %.2f mm" %
+                    (k, n_runs, scen, flag, row["wall_s"], ev["rotation_shape_rmse_deg"],
+                     ev["rotation_rmse_deg"], ev["position_rmse_m"] * 1e3))
             rows.append(row)
 
     lines = [HEADER, RULE]
@@ -485,12 +501,15 @@ def main():
         head += ["- %s" % n for n in args.note]
         head += ["",
                  "Columns: frames solved / total (report.json); inlier reprojection RMS per "
-                 "axis (report.json residuals.rms_px); rotation, position (yaw + translation "
+                 "axis (report.json residuals.rms_px); the rotations' shape (RMSE after "
+                 "the best constant rotation); rotation, position (yaw + translation "
                  "aligned; similarity for --no-imu), gravity RMSE, scale error and td error "
                  "from `pupiltrack eval` (docs/eval.md); position as % of the distance "
                  "travelled for dolly and crane_long; solve wall time and peak RSS of the "
                  "solve process measured by this script. Target: issue 5 section 4 for that "
-                 "row (see scripts/scenario_table.py); \"-\": the issue sets no target "
+                 "row, its rotation target as issue 17 settled it (rotation shape <= 0.02 "
+                 "deg, tilt within 3 reported sigmas; the rot RMSE column is information; "
+                 "see scripts/scenario_table.py); \"-\": the issue sets no target "
                  "for that row.", "", table, ""]
         with open(args.out_md, "w") as f:
             f.write("\n".join(head))

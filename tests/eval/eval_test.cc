@@ -96,6 +96,28 @@ TEST(ScoreTrajectory, GravityErrorIsTheTiltOfTheVertical) {
   EXPECT_LT(r2.gravity_max_deg, 1e-9);
 }
 
+// The rotations' shape: a constant world rotation (tilt and yaw) is none of
+// it; world rotations of +a and -a about z on alternate frames (their best
+// constant rotation is the identity, by symmetry) leave exactly a.
+TEST(ScoreTrajectory, RotationShapeRemovesTheBestConstantRotation) {
+  const std::vector<CameraRow> truth = Truth();
+  const Eigen::Matrix3d G = Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitX()).matrix() * Rz(0.3);
+  std::vector<CameraRow> est = truth;
+  for (CameraRow& c : est) c.q = Eigen::Quaterniond(G * c.q.toRotationMatrix());
+  const EvalResult r = ScoreTrajectory(est, truth, false);
+  EXPECT_GT(r.gravity_rmse_deg, 0.5);
+  EXPECT_LT(r.rotation_shape_rmse_deg, 1e-9);
+  const double a = 0.003;
+  std::vector<CameraRow> est2 = truth;
+  for (size_t i = 0; i < est2.size(); ++i) {
+    est2[i].q = Eigen::Quaterniond(Rz(i % 2 ? a : -a) * est2[i].q.toRotationMatrix());
+  }
+  const EvalResult r2 = ScoreTrajectory(est2, truth, false);
+  EXPECT_NEAR(r2.rotation_shape_rmse_deg, a * 180 / M_PI, 1e-9);
+  const nlohmann::json j = nlohmann::json::parse(EvalJson(r2));
+  EXPECT_DOUBLE_EQ(j["rotation_shape_rmse_deg"].get<double>(), r2.rotation_shape_rmse_deg);
+}
+
 TEST(ScoreTrajectory, VisionModeReportsAKnownSimilarity) {
   const std::vector<CameraRow> truth = Truth();
   const double s = 0.37;  // the solve's unit is 1 / 0.37 of a metre
