@@ -14,93 +14,41 @@
 // 12 iterations (not converged); Ceres must reach at least that.
 // Same solver settings as the solve: SPARSE_SCHUR (or DENSE_SCHUR),
 // points in elimination group 0.
+#include "eval/bal.h"
+
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
-#include <memory>
-#include <vector>
+#include <iostream>
+#include <string>
 
-#include "ceres/ceres.h"
-#include "ceres/rotation.h"
-
+namespace pt::eval {
 namespace {
 
-// Snavely's BAL camera: P = R(aa) X + t, p = -P.xy / P.z,
-// uv = f (1 + k1 |p|^2 + k2 |p|^4) p. Camera block [aa(3), t(3), f, k1, k2].
-struct SnavelyReprojection {
-  double u, v;
-  template <typename T>
-  bool operator()(const T* cam, const T* X, T* r) const {
-    T P[3];
-    ceres::AngleAxisRotatePoint(cam, X, P);
-    for (int i = 0; i < 3; ++i) P[i] += cam[3 + i];
-    const T x = -P[0] / P[2], y = -P[1] / P[2];
-    const T r2 = x * x + y * y;
-    const T d = T(1) + r2 * (cam[7] + cam[8] * r2);
-    r[0] = cam[6] * d * x - T(u);
-    r[1] = cam[6] * d * y - T(v);
-    return true;
-  }
-};
-
-struct BalProblem {
-  int nc = 0, np = 0, no = 0;
-  std::vector<int> ci, pi;
-  std::vector<double> uv, cams, pts;
-};
-
-bool LoadBal(const std::string& name, BalProblem* b) {
-  std::ifstream f(std::string(PT_SHARED_DIR) + "/reference/data/bal/" + name);
-  if (!f.good()) return false;
-  f >> b->nc >> b->np >> b->no;
-  b->ci.resize(b->no);
-  b->pi.resize(b->no);
-  b->uv.resize(2 * b->no);
-  for (int i = 0; i < b->no; ++i) f >> b->ci[i] >> b->pi[i] >> b->uv[2 * i] >> b->uv[2 * i + 1];
-  b->cams.resize(9 * b->nc);
-  b->pts.resize(3 * b->np);
-  for (double& c : b->cams) f >> c;
-  for (double& p : b->pts) f >> p;
-  return !f.fail();
+BalProblem Load(const std::string& name) {
+  auto b = LoadBal(std::string(PT_SHARED_DIR) + "/reference/data/bal/" + name);
+  EXPECT_TRUE(b.ok()) << b.error();
+  return b.ok() ? std::move(b.value()) : BalProblem();
 }
 
-// Builds the problem, returns initial and final cost (LM, SPARSE_SCHUR).
-void SolveBal(BalProblem* b, int max_iterations, double* initial, ceres::Solver::Summary* summary) {
-  ceres::Problem problem;
-  for (int i = 0; i < b->no; ++i) {
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SnavelyReprojection, 2, 9, 3>(
-                                 new SnavelyReprojection{b->uv[2 * i], b->uv[2 * i + 1]}),
-                             nullptr, &b->cams[9 * b->ci[i]], &b->pts[3 * b->pi[i]]);
-  }
-  problem.Evaluate(ceres::Problem::EvaluateOptions(), initial, nullptr, nullptr, nullptr);
-  ceres::Solver::Options opt;
-  opt.linear_solver_type = ceres::SPARSE_SCHUR;
-  if (!ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) &&
-      !ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE)) {
-    opt.linear_solver_type = ceres::DENSE_SCHUR;
-  }
-  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-  for (int j = 0; j < b->np; ++j) ordering->AddElementToGroup(&b->pts[3 * j], 0);
-  for (int c = 0; c < b->nc; ++c) ordering->AddElementToGroup(&b->cams[9 * c], 1);
-  opt.linear_solver_ordering = ordering;
-  opt.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  opt.num_threads = 2;
-  opt.max_num_iterations = max_iterations;
-  opt.function_tolerance = 1e-12;
-  opt.gradient_tolerance = 1e-14;
-  opt.parameter_tolerance = 1e-12;
-  ceres::Solve(opt, &problem, summary);
+// Builds the problem, returns initial and final cost (LM, SPARSE_SCHUR, a
+// fixed number of iterations: tight tolerances).
+void Solve(BalProblem* b, int max_iterations, double* initial, ceres::Solver::Summary* summary) {
+  BalSolveOptions o;
+  o.max_iterations = max_iterations;
+  o.tight_tolerances = true;
+  SolveBal(b, o, initial, summary);
 }
 
 TEST(Bal, Dubrovnik3x7ReachesPublishedCost) {
-  BalProblem b;
-  ASSERT_TRUE(LoadBal("dubrovnik-3-7-pre.txt", &b));
+  BalProblem b = Load("dubrovnik-3-7-pre.txt");
   ASSERT_EQ(b.nc, 3);
   ASSERT_EQ(b.np, 7);
   ASSERT_EQ(b.no, 19);
   double initial = 0;
   ceres::Solver::Summary summary;
-  SolveBal(&b, 200, &initial, &summary);
+  Solve(&b, 200, &initial, &summary);
   EXPECT_NEAR(initial, 2764.22, 0.01);
   ASSERT_TRUE(summary.IsSolutionUsable()) << summary.FullReport();
   EXPECT_LE(summary.final_cost, 0.0199833 + 1e-5) << summary.BriefReport();
@@ -108,18 +56,39 @@ TEST(Bal, Dubrovnik3x7ReachesPublishedCost) {
 }
 
 TEST(Bal, Ladybug49ReachesPublishedCost) {
-  BalProblem b;
-  ASSERT_TRUE(LoadBal("problem-49-7776-pre.txt", &b));
+  BalProblem b = Load("problem-49-7776-pre.txt");
   ASSERT_EQ(b.nc, 49);
   ASSERT_EQ(b.np, 7776);
   ASSERT_EQ(b.no, 31843);
   double initial = 0;
   ceres::Solver::Summary summary;
-  SolveBal(&b, 30, &initial, &summary);
+  Solve(&b, 30, &initial, &summary);
   EXPECT_NEAR(initial, 850912.46, 0.01);
   ASSERT_TRUE(summary.IsSolutionUsable()) << summary.FullReport();
   EXPECT_LE(summary.final_cost, 1.3409e4) << summary.BriefReport();
   std::cerr << summary.BriefReport() << "\n";
 }
 
+// The reader's errors name the file: a missing one, a bad header, an index
+// out of range, too few parameters.
+TEST(Bal, BadFilesAreErrorsNamingThem) {
+  const std::string dir = std::string(PT_BINARY_DIR) + "/test_scratch";
+  std::filesystem::create_directories(dir);
+  const std::pair<const char*, const char*> cases[] = {
+      {"bal_header.txt", "3 x 19\n"},
+      {"bal_index.txt", "1 1 1\n0 5 1.0 2.0\n"},
+      {"bal_short.txt", "1 1 1\n0 0 1.0 2.0\n1 2 3\n"}};
+  for (const auto& [name, text] : cases) {
+    const std::string path = dir + "/" + name;
+    std::ofstream(path) << text;
+    auto b = LoadBal(path);
+    ASSERT_FALSE(b.ok()) << name;
+    EXPECT_NE(b.error().find(path), std::string::npos) << b.error();
+  }
+  auto missing = LoadBal(dir + "/no_such_bal.txt");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().find("no_such_bal.txt"), std::string::npos) << missing.error();
+}
+
 }  // namespace
+}  // namespace pt::eval
