@@ -174,13 +174,28 @@ def fmt(x, digits):
     return "%.*f" % (digits, x)
 
 
+_SOLVE_HELP = {}
+
+
+def solve_help(args):
+    """`pupiltrack solve --help` of the binary (cached)."""
+    if args.pupiltrack not in _SOLVE_HELP:
+        p = subprocess.run([args.pupiltrack, "solve", "--help"], stdout=subprocess.PIPE,
+                           stderr=subprocess.STDOUT, universal_newlines=True)
+        _SOLVE_HELP[args.pupiltrack] = p.stdout
+    return _SOLVE_HELP[args.pupiltrack]
+
+
 def solve_and_score(args, scen, shot, flag, params, sparse):
     """Returns a dict describing one row."""
     tag = "default" if flag == "default" else flag.replace("+", "").replace("--", "_").strip("_")
     out = os.path.join(args.workdir, "%s_%s" % (scen, tag))
     os.makedirs(out, exist_ok=True)
     flags = [] if flag == "default" else flag.split("+")
-    cmd = [args.pupiltrack, "solve", shot, "-o", out] + flags + ["-q"]
+    # --no-export: the wall time is the solve's (by default solve also writes
+    # every export, whose ST maps cost ~0.7 s a frame on a focus pull).
+    no_export = ["--no-export"] if "--no-export" in solve_help(args) else []
+    cmd = [args.pupiltrack, "solve", shot, "-o", out] + flags + no_export + ["-q"]
     row = {"scenario": scen, "flags": flag, "cmd": cmd}
     run_json = os.path.join(out, "run.json")
     if args.reuse and os.path.exists(run_json):
