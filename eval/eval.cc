@@ -134,7 +134,9 @@ EvalResult ScoreTrajectory(const std::vector<CameraRow>& estimate,
     r.yaw_from_rotations = s.yaw_from_rotations;
     r.path_length_m = s.path_length_m;
   }
-  // Per-frame errors from the alignment.
+  // Per-frame errors from the alignment (the shape's from the best constant rotation).
+  const TrajectoryScore shape = AlignAndScore(est, tru, AlignMode::kRigidFromRotations, min_spread_m);
+  r.rotation_shape_rmse_deg = shape.rotation_rmse_deg;
   double sp = 0, sr = 0, sg = 0;
   const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
   for (size_t i = 0; i < est.size(); ++i) {
@@ -145,6 +147,7 @@ EvalResult ScoreTrajectory(const std::vector<CameraRow>& estimate,
     const Eigen::Matrix3d Re = r.R * est[i].q.toRotationMatrix();
     const Eigen::Matrix3d Rt = tru[i].q.toRotationMatrix();
     f.rotation_deg = AngleDeg(Rt.transpose() * Re);
+    f.rotation_shape_deg = AngleDeg(Rt.transpose() * shape.R * est[i].q.toRotationMatrix());
     const Eigen::Vector3d ge = Re.transpose() * z, gt = Rt.transpose() * z;
     f.gravity_deg = std::atan2(ge.cross(gt).norm(), ge.dot(gt)) * kRadToDeg;
     sp += f.position_m * f.position_m;
@@ -159,8 +162,6 @@ EvalResult ScoreTrajectory(const std::vector<CameraRow>& estimate,
   r.position_rmse_m = std::sqrt(sp / n);
   r.rotation_rmse_deg = std::sqrt(sr / n);
   r.gravity_rmse_deg = std::sqrt(sg / n);
-  r.rotation_shape_rmse_deg =
-      AlignAndScore(est, tru, AlignMode::kRigidFromRotations, min_spread_m).rotation_rmse_deg;
   // Scale: from a similarity fit, when the positions span enough.
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const CameraRow& c : tru) mean += c.t;
@@ -347,6 +348,7 @@ std::string EvalJson(const EvalResult& r) {
     per.push_back({{"frame", f.frame},
                    {"position_m", f.position_m},
                    {"rotation_deg", f.rotation_deg},
+                   {"rotation_shape_deg", f.rotation_shape_deg},
                    {"gravity_deg", f.gravity_deg}});
   }
   j["per_frame"] = per;

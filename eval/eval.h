@@ -61,6 +61,8 @@ struct EvalOptions {
 struct FrameError {
   long long frame = 0;
   double position_m = 0, rotation_deg = 0, gravity_deg = 0;
+  // The rotation error after the best constant rotation (rotation_shape_rmse_deg's alignment).
+  double rotation_shape_deg = 0;
 };
 
 struct AgeBin {

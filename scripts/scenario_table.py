@@ -21,8 +21,8 @@ Targets (issue 5, section 4; generator default noise):
     3 reported sigmas (report.json biases.*_first vs truth/params.json imu.*.bias_initial);
   position RMSE <= 2 mm (handheld, focus_pull), <= 5 mm (nodal_pan), <= 0.15% of the
     distance travelled (dolly, crane_long); time offset within 0.5 ms (handheld);
-  low_texture default: rotation <= 0.05 deg and position <= 1 cm on every frame of the
-    sparse stretch (frames whose tracks.csv count is below a tenth of the busiest
+  low_texture default: rotation (after the best constant rotation, as above) <= 0.05 deg
+    and position <= 1 cm on every frame of the sparse stretch (frames whose tracks.csv count is below a tenth of the busiest
     frame's);
   focus_pull --no-pupil-shift / --fixed-focus: the default position RMSE at most half
     of that row's;
@@ -312,12 +312,16 @@ def targets(row, default_row):
         if scen == "low_texture":
             frames = [p for p in ev.get("per_frame", []) if p["frame"] in row["sparse"]]
             if frames:
-                rmax = max(p["rotation_deg"] for p in frames)
+                # The rotation as issue 17 settled it: after the best constant
+                # rotation (the yaw gauge and the tilt removed); the position
+                # yaw's figure as information.
+                yaw_max = max(p["rotation_deg"] for p in frames)
+                rmax = max(p.get("rotation_shape_deg", p["rotation_deg"]) for p in frames)
                 pmax = max(p["position_m"] for p in frames)
-                items.append("sparse stretch (%d frames) rot <= %.2f deg: %s (max %.3f); "
-                             "pos <= 1 cm: %s (max %.1f mm)" %
+                items.append("sparse stretch (%d frames) rot shape <= %.2f deg: %s (max %.3f; "
+                             "%.3f with the position yaw); pos <= 1 cm: %s (max %.1f mm)" %
                              (len(frames), SPARSE_ROT_DEG, check(rmax <= SPARSE_ROT_DEG), rmax,
-                              check(pmax <= SPARSE_POS_M), pmax * 1e3))
+                              yaw_max, check(pmax <= SPARSE_POS_M), pmax * 1e3))
             else:
                 items.append("sparse stretch: no matched frames: **NO**")
     elif scen == "focus_pull" and flag in ("--no-pupil-shift", "--fixed-focus"):

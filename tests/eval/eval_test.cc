@@ -114,6 +114,8 @@ TEST(ScoreTrajectory, RotationShapeRemovesTheBestConstantRotation) {
   }
   const EvalResult r2 = ScoreTrajectory(est2, truth, false);
   EXPECT_NEAR(r2.rotation_shape_rmse_deg, a * 180 / M_PI, 1e-9);
+  for (const FrameError& f : r2.per_frame) EXPECT_NEAR(f.rotation_shape_deg, a * 180 / M_PI, 1e-9);
+  for (const FrameError& f : r.per_frame) EXPECT_LT(f.rotation_shape_deg, 1e-9);
   const nlohmann::json j = nlohmann::json::parse(EvalJson(r2));
   EXPECT_DOUBLE_EQ(j["rotation_shape_rmse_deg"].get<double>(), r2.rotation_shape_rmse_deg);
 }
