@@ -75,6 +75,11 @@ foreach(module core lie imu lensmodel imageio datasets_synth tracker solver eval
   endif()
 endforeach()
 
+option(PUPILTRACK_SLOW_TESTS "Register the slow statistical checks of tests/slow/" OFF)
+if(PUPILTRACK_SLOW_TESTS)
+  add_subdirectory(tests/slow)
+endif()
+
 if(PUPILTRACK_FUZZ OR PUPILTRACK_FUZZ_REPLAY)
   add_subdirectory(fuzz)
 endif()

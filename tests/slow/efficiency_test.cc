@@ -21,6 +21,16 @@
 // holds a correct solve with a false alarm below 0.1 %. Each quantity alone
 // is also held to its own chi-square's 99.9 % interval (its k is smaller, so
 // that interval is wider than 1.3x: tilt k = 48, td 24, scale 16).
+//
+// Not in the default suite (-DPUPILTRACK_SLOW_TESTS=ON registers it as
+// slow/efficiency): 24 solves with covariance, 18 min at load ~4 (focus_pull's
+// 96 frames are most of it). Measured 2026-12-21 (main at a2453e8): pooled T / k
+// = 1.33 (in the band); tilt T = 21.6 of 48 dof, below its interval (22.0:
+// the tilt sigmas are pessimistic, RMS error / RMS sigma 1.07); scale 23.2 of
+// 16 (1.47); td 72.4 of 24, above its interval (53.6): focus_pull seeds 5-7
+// miss td by -2.1 / -3.2 / -2.3 ms against sigmas of 0.62-0.66 ms (3.2-5.2
+// sigma), handheld and nodal_pan within 2.2 sigma. So this test fails today
+// on focus_pull's td (docs/solver.md "Statistical efficiency").
 #include <gtest/gtest.h>
 
 #include <cmath>
