@@ -135,7 +135,7 @@ Status TimePolls(const KdiLog& log, double fps, DecodedImu* out) {
       dp.before_frame = b.frame;
       dp.seq_before = a.seq;
       dp.seq_after = b.seq;
-      dp.count = int(polls - 1);
+      dp.count = polls - 1;
       dp.offset = b.offset;
       rep.dropped.push_back(dp);
       rep.dropped_polls += dp.count;

@@ -71,7 +71,7 @@ struct PollInfo {
 struct DroppedPolls {
   uint32_t after_frame = 0, before_frame = 0;  // frames of the records around the gap
   uint8_t seq_before = 0, seq_after = 0;
-  int count = 0;      // polls missing
+  int64_t count = 0;  // polls missing (a damaged frame counter can make it billions)
   size_t offset = 0;  // byte offset of the record after the gap
 };
 
@@ -106,7 +106,7 @@ struct DecodeReport {
   std::string path;  // kdi.bin
   size_t polls = 0;
   uint32_t first_frame = 0, last_frame = 0;
-  int dropped_polls = 0;  // sum of DroppedPolls::count
+  int64_t dropped_polls = 0;  // sum of DroppedPolls::count
   std::vector<DroppedPolls> dropped;
   int frame_gaps = 0;       // frame steps > 1 without a matching sequence gap
   SensorStats accel, gyro;  // per sensor

@@ -131,6 +131,25 @@ TEST(DecodeImu, HighFrameRatePollsWithoutBursts) {
   EXPECT_EQ(d.gyro.size(), 8 * truth.burst_end_ticks[1].size());
 }
 
+// A damaged frame counter: two jumps of 1.6e9 frames count as dropped polls
+// whose sum exceeds an int (found by fuzz/kdi: the sum overflowed, undefined
+// behaviour); the counts are exact and the decode ends without error.
+TEST(DecodeImu, FrameCounterJumpsOfBillionsAreCountedWithoutOverflow) {
+  SynthSpec spec;
+  const SynthLog truth = MakeSynthLog(spec);
+  std::vector<KdiRecord> recs = truth.records;
+  const uint32_t jump = 1600000000u;
+  for (size_t k = 40; k < recs.size(); ++k) recs[k].frame += k < 80 ? jump : 2 * jump;
+  auto log = ParseKdiLog(SerializeKdiLog(recs), "kdi.bin");
+  ASSERT_TRUE(log.ok()) << log.error();
+  auto d = DecodeImu(log.value(), IdentityK61(), 24.0);
+  ASSERT_TRUE(d.ok()) << d.error();
+  int64_t sum = 0;
+  for (const DroppedPolls& g : d->report.dropped) sum += g.count;
+  EXPECT_EQ(d->report.dropped_polls, sum);
+  EXPECT_GT(d->report.dropped_polls, int64_t(2) * jump - 10);
+}
+
 // Dropped polls (records removed with their bursts): poll times unchanged,
 // the drop reported with its position, burst gaps reported, samples of the
 // bursts not next to a gap unchanged, those after a gap timed with the next
