@@ -156,15 +156,15 @@ void RunDemo(const DemoOptions& o) {
   count(Row("position RMSE (mm)", ev->position_rmse_m * 1e3, 2.0));
   count(Row("rotation RMSE, constant rotation removed (deg)", shape.rotation_rmse_deg, 0.02));
   count(Row("gravity error (deg), 3 reported sigmas", ev->gravity_rmse_deg,
-            3.0 * res->tilt_sigma_rad * kRadToDeg));
+            3.0 * res->uncertainty.tilt_sigma_rad * kRadToDeg));
   if (ev->scale_error) {
     count(Row("scale error (%), 3 reported sigmas", *ev->scale_error * 100.0,
-              3.0 * res->scale_sigma_rel * 100.0));
+              3.0 * res->uncertainty.scale_sigma_rel * 100.0));
   }
   if (ev->td_error_s) {
     count(Row("time offset error (ms)", *ev->td_error_s * 1e3, 0.5));
     count(Row("time offset error (ms), 3 reported sigmas", *ev->td_error_s * 1e3,
-              3.0 * res->td_sigma_s * 1e3));
+              3.0 * res->uncertainty.td_sigma_s * 1e3));
   }
   char rms_label[80];
   std::snprintf(rms_label, sizeof rms_label, "reprojection RMS (px), track noise %.3g +- 15%%",

@@ -175,7 +175,7 @@ void Setup(CLI::App& app) {
               << " frames, " << r.landmarks << " points; reprojection RMS " << r.rms_px
               << " px (inliers " << r.inliers << "/" << r.observations << ")";
     if (opt.use_imu) {
-      std::cout << "; td " << r.state.td_s * 1e3 << " +- " << r.td_sigma_s * 1e3 << " ms";
+      std::cout << "; td " << r.state.td_s * 1e3 << " +- " << r.uncertainty.td_sigma_s * 1e3 << " ms";
       if (r.verdict.static_camera) std::cout << " (not determined: static camera)";
     }
     std::cout << "\n";

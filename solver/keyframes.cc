@@ -4,7 +4,19 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <sstream>
 #include <thread>
+
+#include "core/frames.h"
+#include "solver/bundle_adjust.h"
+#include "solver/finalize.h"
+#include "solver/frame_windows.h"
+#include "solver/imu_weights.h"
+#include "solver/median.h"
+#include "solver/outliers.h"
+#include "solver/residuals.h"
+#include "solver/solve.h"
+#include "solver/triangulate.h"
 
 namespace pt {
 
@@ -140,29 +152,19 @@ bool RefinePoint(const SolverInput& in, const std::vector<SE3d>& T_W_C, const st
 
 bool TriangulateObservations(const SolverInput& in, const std::vector<SE3d>& T_W_C,
                              const std::vector<int>& obs, Eigen::Vector3d* p_W) {
-  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d b = Eigen::Vector3d::Zero();
-  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> rays;
+  std::vector<Eigen::Vector3d> origins, dirs;
   for (int i : obs) {
     const Observation& o = in.observations[i];
     const CameraRay ray = in.cameras[o.frame_index].RayFromPixel(o.uv);
     if (!ray.direction_C.allFinite() || !ray.origin_C.allFinite()) continue;
     const SE3d& T = T_W_C[o.frame_index];
-    const Eigen::Vector3d d = (T.so3() * ray.direction_C).normalized();
-    const Eigen::Vector3d org = T * ray.origin_C;
-    const Eigen::Matrix3d Q = Eigen::Matrix3d::Identity() - d * d.transpose();
-    A += Q;
-    b += Q * org;
-    rays.emplace_back(org, d);
+    dirs.push_back((T.so3() * ray.direction_C).normalized());
+    origins.push_back(T * ray.origin_C);
   }
-  if (rays.size() < 2) return false;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(A);
-  if (es.eigenvalues()[0] < 1e-6 * std::max(1e-300, es.eigenvalues()[2])) return false;
-  const Eigen::Vector3d P = A.ldlt().solve(b);
-  if (!P.allFinite()) return false;
-  for (const auto& [org, d] : rays) {
-    if ((P - org).dot(d) <= 0) return false;
-  }
+  if (origins.size() < 2) return false;
+  Eigen::Vector3d P;
+  if (!TriangulateMidpoint(origins, dirs, MidpointConditioning{1e-6, 1e-300}, &P)) return false;
+  if (!InFrontOfRays(origins, dirs, P)) return false;
   *p_W = P;
   return true;
 }
@@ -203,6 +205,255 @@ int RefinePoints(const SolverInput& in, const std::vector<SE3d>& T_W_C,
     n += ok[j];
   }
   return n;
+}
+
+int KeyframeStride(const SolveOptions& opt, const SolverInput& in) {
+  if (opt.keyframe_stride > 0) return opt.keyframe_stride;
+  if (int(in.frames.size()) <= opt.keyframe_auto_frames || in.track_ids.empty()) return 1;
+  std::vector<double> len(in.track_ids.size(), 0.0);
+  for (const Observation& o : in.observations) len[o.landmark_index] += 1.0;
+  const double stride = std::round(MedianOf(len) / std::max(1.0, opt.keyframe_track_span));
+  return int(std::clamp(stride, 2.0, 16.0));
+}
+
+
+Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& opt, int stride) {
+  const auto t_all = SolveClock::now();
+  const int nf = int(in.frames.size());
+  const size_t no = in.observations.size();
+  const std::vector<int> kf = SelectKeyframes(nf, stride);
+  Progress(opt, "long shot: solving " + std::to_string(kf.size()) + " keyframes (every " +
+                    std::to_string(stride) + " frames), then all " + std::to_string(nf) +
+                    " frames");
+  const SolverInput kin = SubsetFrames(in, kf);
+  SolveOptions ko = opt;
+  ko.keyframe_stride = 1;
+  ko.init_gyro_check = false;  // keyframe windows: SolveOptions::init_gyro_check
+  // More keyframes than the IMU noise estimate can take (kMaxVceUnknowns):
+  // the variance factors from a probe solve on a coarser keyframe set over
+  // the whole shot, then the keyframe solve at that noise. (Without it a
+  // real recording's keyframes were solved at the datasheet noise, IMU
+  // chi-square ~40 per window: issue 13, EuRoC V1_02 whole flight.)
+  bool probed = false;
+  VceUpdate probe;
+  if (opt.use_imu && opt.estimate_imu_noise && 15 * int(kf.size()) > kMaxVceUnknowns) {
+    const int pstride = int(std::ceil(double(nf) / double(kMaxVceUnknowns / 15 - 20)));
+    const SolverInput pin = SubsetFrames(in, SelectKeyframes(nf, pstride));
+    SolveOptions po = ko;
+    if (opt.progress) {
+      po.progress = [&opt](const std::string& m) { opt.progress("noise probe: " + m); };
+    }
+    Progress(opt, "long shot: IMU noise from a probe solve on " +
+                      std::to_string(pin.frames.size()) + " keyframes (every " +
+                      std::to_string(pstride) + " frames)");
+    auto pr = SolveLoaded(pin, po);
+    if (pr.ok() && pr->imu_noise_estimated) {
+      probed = true;
+      probe.ok = true;
+      probe.scale = {pr->imu_noise_scale_accel, pr->imu_noise_scale_gyro};
+      probe.rel_sigma = {pr->imu_noise_scale_rel_sigma_accel, pr->imu_noise_scale_rel_sigma_gyro};
+      ko.imu_noise = ScaledImuNoise(opt.imu_noise, probe.scale);
+      ko.estimate_imu_noise = false;
+      Progress(opt, "long shot: IMU noise variance factors from the probe: " +
+                        DescribeVceUpdate(probe));
+    } else {
+      Progress(opt, "long shot: the probe solve gave no IMU noise estimate (" +
+                        (pr.ok() ? std::string("too little redundancy") : pr.error()) +
+                        "): the keyframes are solved at the assumed noise");
+    }
+  }
+  if (opt.progress) ko.progress = [&opt](const std::string& m) { opt.progress("keyframes: " + m); };
+  auto kr = SolveLoaded(kin, ko);
+  if (!kr.ok()) return Result<SolveResult>::Fail(kr.error());
+
+  SolveResult res;
+  for (const auto& w : in.warnings) res.warnings.push_back(w);
+  for (const auto& w : kr->warnings) res.warnings.push_back("keyframes: " + w);
+  for (const auto& t : kr->timings) {
+    if (t.stage != "total") res.timings.push_back(t);
+  }
+  res.uncertainty = kr->uncertainty;
+  res.ceres_iterations = kr->ceres_iterations;
+  res.final_cost = kr->final_cost;
+  res.keyframe_stride = stride;
+  res.keyframes = int(kf.size());
+  res.imu_noise_estimated = kr->imu_noise_estimated;
+  res.imu_noise_scale_accel = kr->imu_noise_scale_accel;
+  res.imu_noise_scale_gyro = kr->imu_noise_scale_gyro;
+  res.imu_noise_scale_rel_sigma_accel = kr->imu_noise_scale_rel_sigma_accel;
+  res.imu_noise_scale_rel_sigma_gyro = kr->imu_noise_scale_rel_sigma_gyro;
+  res.imu_noise_estimate_accel = kr->imu_noise_estimate_accel;
+  res.imu_noise_estimate_gyro = kr->imu_noise_estimate_gyro;
+  if (probed) {
+    // The keyframes were solved at the probe's noise, not estimating.
+    res.imu_noise_estimated = true;
+    res.imu_noise_scale_accel = res.imu_noise_estimate_accel = probe.scale.accel;
+    res.imu_noise_scale_gyro = res.imu_noise_estimate_gyro = probe.scale.gyro;
+    res.imu_noise_scale_rel_sigma_accel = probe.rel_sigma.accel;
+    res.imu_noise_scale_rel_sigma_gyro = probe.rel_sigma.gyro;
+  }
+  double sigma = kr->noise_px;
+  // The densify at the keyframe solve's IMU noise (estimated or assumed).
+  SolveOptions dopt = opt;
+  dopt.imu_noise =
+      ScaledImuNoise(opt.imu_noise, {res.imu_noise_scale_accel, res.imu_noise_scale_gyro});
+
+  // Every frame's state from the keyframes: keyframes copied; a frame in
+  // between predicted by the IMU from the previous solved keyframe (biases
+  // interpolated between the two keyframes), or a copy of the nearest solved
+  // keyframe's pose when there is no inertial link.
+  const auto t0 = SolveClock::now();
+  SolveState& s = res.state;
+  const SolveState& ks = kr->state;
+  s.td_s = ks.td_s;
+  s.points = ks.points;
+  s.point_valid = ks.point_valid;
+  s.T_W_B.assign(nf, {});
+  s.v_W.assign(nf, {});
+  s.bias.assign(nf, {});
+  s.frame_valid.assign(nf, false);
+  // The keyframe windows left out as far off: every frame window they span.
+  s.window_rejected.assign(nf > 0 ? nf - 1 : 0, false);
+  for (size_t a = 0; a + 1 < kf.size() && a < ks.window_rejected.size(); ++a) {
+    if (!ks.window_rejected[a]) continue;
+    for (int m = kf[a]; m < kf[a + 1]; ++m) s.window_rejected[m] = true;
+  }
+  std::vector<int> prev_kf(nf, -1), next_kf(nf, -1);  // solved keyframes, as sub-shot indices
+  for (int m = 0, n = 0, last = -1; m < nf; ++m) {
+    for (; n < int(kf.size()) && kf[n] <= m; ++n) {
+      if (ks.frame_valid[n]) last = n;
+    }
+    prev_kf[m] = last;
+  }
+  for (int m = nf - 1, n = int(kf.size()) - 1, last = -1; m >= 0; --m) {
+    for (; n >= 0 && kf[n] >= m; --n) {
+      if (ks.frame_valid[n]) last = n;
+    }
+    next_kf[m] = last;
+  }
+  // Keyframe a's bias was estimated when the stream covers the keyframe
+  // window a -> a + 1 (else it is the initial value; the last frame's).
+  const int64_t td_ns = int64_t(std::llround(s.td_s * 1e9));
+  auto covered = [&](int a, int b) {
+    return opt.use_imu && a >= 0 && b > a &&
+           ImuCoversWithHeldEnds(in.imu, kin.frames[a].poll_ns + td_ns,
+                                 kin.frames[b].poll_ns + td_ns);
+  };
+  for (int k = 0; k < nf; ++k) {
+    const int a = prev_kf[k], b = next_kf[k];
+    const int src = a >= 0 ? a : b;
+    if (src < 0) continue;
+    s.frame_valid[k] = true;
+    // Biases: linear between two keyframes joined by a window, else the
+    // previous keyframe's.
+    double w = 0;
+    if (a >= 0 && b > a && covered(a, b)) w = double(k - kf[a]) / double(kf[b] - kf[a]);
+    for (int i = 0; i < 6; ++i) s.bias[k][i] = (1 - w) * ks.bias[src][i] + w * (b >= 0 ? ks.bias[b][i] : 0.0);
+    s.T_W_B[k] = ks.T_W_B[src];
+    s.v_W[k] = ks.v_W[src];
+    if (!opt.use_imu && a >= 0 && b > a) {
+      // No inertial prediction: the pose interpolated between the keyframes
+      // (rotation along the geodesic, translation linear).
+      const SE3d Ta = SE3d::FromData(ks.T_W_B[a].data());
+      const SE3d Tb = SE3d::FromData(ks.T_W_B[b].data());
+      const double u = double(k - kf[a]) / double(kf[b] - kf[a]);
+      const SO3d R = Ta.so3() * SO3d::exp(u * (Ta.so3().inverse() * Tb.so3()).log());
+      SE3d(R, (1 - u) * Ta.translation() + u * Tb.translation()).WriteData(s.T_W_B[k].data());
+    }
+  }
+  if (opt.use_imu) {
+    const FrameWindows win = PreintegrateFrameWindows(in, opt.imu_noise, s.td_s, s.bias);
+    for (int k = 1; k < nf; ++k) {
+      const int a = prev_kf[k];
+      if (a < 0 || kf[a] == k || prev_kf[k - 1] != a || !win.valid[k - 1]) continue;
+      SE3d T;
+      Eigen::Vector3d v;
+      PropagateState(win.pim[k - 1], GravityW(), SE3d::FromData(s.T_W_B[k - 1].data()),
+                     Eigen::Vector3d(s.v_W[k - 1].data()), &T, &v);
+      T.WriteData(s.T_W_B[k].data());
+      for (int i = 0; i < 3; ++i) s.v_W[k][i] = v[i];
+    }
+  }
+  const std::vector<bool> linked = ImuLinked(in, opt);
+  std::vector<int> nobs_frame(nf, 0);
+  for (const auto& o : in.observations) ++nobs_frame[o.frame_index];
+  res.frames.resize(nf);
+  for (int k = 0; k < nf; ++k) {
+    res.frames[k].frame = in.frames[k].frame;
+    if (!s.frame_valid[k]) {
+      res.frames[k].note = "no solved keyframe";
+    } else if (nobs_frame[k] < opt.min_observations_per_frame && !linked[k]) {
+      s.frame_valid[k] = false;
+      res.frames[k].note = "too few observations and no inertial link";
+    }
+  }
+
+  // Densify, densify_rounds times: a motion-only adjustment of all frames
+  // (landmarks held), rejection over all observations, structure-only
+  // refinement of every landmark from all its observations (the landmarks
+  // the keyframes did not see are triangulated there); then the final
+  // rejection.
+  auto camera_poses = [&]() {
+    std::vector<SE3d> T(nf);
+    for (int k = 0; k < nf; ++k) T[k] = CameraPose(in, s, k);
+    return T;
+  };
+  std::vector<bool> use;
+  {
+    std::vector<Eigen::Vector2d> r;
+    ComputeResiduals(in, s, &r, &use);  // the keyframe landmarks that project
+  }
+  const int rounds = std::max(1, opt.densify_rounds);
+  WindowRejection windows_off;  // the last round's
+  for (int round = 0; round < rounds; ++round) {
+    if (round > 0) RejectOutliers(in, s, opt, &use, &sigma);
+    // Points held up to one similarity (scale and tilt: all frames' inertial
+    // data re-estimate them), which is then applied to every point.
+    double sim[3] = {1.0, 0.0, 0.0};
+    BundleAdjustConfig bc;
+    bc.hold_landmarks = true;
+    bc.structure_similarity = opt.use_imu ? sim : nullptr;
+    const BaOutcome o = BundleAdjust(in, dopt, sigma, use, bc, &s, &res.warnings);
+    if (opt.use_imu) {
+      const int f0 = int(std::find(s.frame_valid.begin(), s.frame_valid.end(), true) -
+                         s.frame_valid.begin());
+      const Eigen::Vector3d c(s.T_W_B[f0][4], s.T_W_B[f0][5], s.T_W_B[f0][6]);
+      for (size_t j = 0; j < s.points.size(); ++j) {
+        if (!s.point_valid[j]) continue;
+        const Eigen::Vector3d q =
+            SimilarityTransformPoint(sim, c, Eigen::Vector3d(s.points[j].data()));
+        for (int a = 0; a < 3; ++a) s.points[j][a] = q[a];
+      }
+      std::ostringstream m;
+      m << "densify " << round + 1 << ": structure scale 1 " << std::showpos << sim[0] - 1.0
+        << std::noshowpos << ", tilt "
+        << std::hypot(sim[1], sim[2]) * 180.0 / M_PI << " deg";
+      Progress(opt, m.str());
+    }
+    res.ceres_iterations += o.iterations;
+    Progress(opt, "densify " + std::to_string(round + 1) + ": all frames, " + o.message);
+    if (opt.use_imu) ProgressInertialChi2(in, dopt, s, "densify: ");
+    if (!o.usable) return Result<SolveResult>::Fail("solve: Ceres failed: " + o.message);
+    RejectOutliers(in, s, opt, &use, &sigma);
+    if (opt.use_imu) {
+      windows_off = ProgressWindowRejection(opt, RejectImuWindows(in, dopt, &s), "densify: ");
+    }
+    std::vector<bool> candidate = use;  // inliers, and every observation of an unsolved landmark
+    for (size_t i = 0; i < no; ++i) {
+      if (!s.point_valid[in.observations[i].landmark_index]) candidate[i] = true;
+    }
+    const int npts = RefinePoints(in, camera_poses(), s.frame_valid, candidate, sigma,
+                                  opt.huber_sigmas, opt.num_threads, &s.points, &s.point_valid);
+    Progress(opt, "densify " + std::to_string(round + 1) + ": " + std::to_string(npts) +
+                      " landmarks from all frames");
+  }
+  RejectOutliers(in, s, opt, &use, &sigma);
+  res.noise_px = sigma;
+  res.timings.push_back({"densify", SecondsSince(t0)});
+  WarnWindowRejection(windows_off, "", &res.warnings);
+  FinalizeResult(in, opt, linked, use, &res);
+  res.timings.push_back({"total", SecondsSince(t_all)});
+  return res;
 }
 
 }  // namespace pt

@@ -11,10 +11,14 @@
 //      windows are then keyframe to keyframe, tracks cover stride times fewer
 //      frames.
 //   2. Densify: every frame's state from the keyframes' (PropagateState:
-//      IMU prediction from the previous keyframe), then rounds of
-//      structure-only refinement of every landmark from all its observations
-//      (RefinePoint) and a motion-only adjustment of all frames (poses and
-//      velocities; landmarks, biases and td held) with outlier rejection.
+//      IMU prediction from the previous keyframe), then densify_rounds rounds
+//      of a motion-only adjustment of all frames (solver/bundle_adjust.h,
+//      BundleAdjustConfig::hold_landmarks: every frame's pose, velocity and
+//      biases and td are solved; the landmarks are held, IMU-aided up to one
+//      similarity of the whole structure, which is then applied to every
+//      point) with outlier rejection (observations and far-off IMU windows),
+//      then a structure-only refinement of every landmark from all its
+//      observations (RefinePoints); a last outlier rejection at the end.
 // The reported covariance (td, biases, tilt, scale) is the keyframe solve's.
 #pragma once
 
@@ -22,8 +26,11 @@
 #include <vector>
 
 #include "imu/preintegration.h"
+#include "core/result.h"
 #include "lie/se3.h"
+#include "solver/options.h"
 #include "solver/shot_input.h"
+#include "solver/state.h"
 
 namespace pt {
 
@@ -55,8 +62,9 @@ bool RefinePoint(const SolverInput& in, const std::vector<SE3d>& T_W_C, const st
 
 // Midpoint triangulation of a landmark from the world rays of its
 // observations (CookeCamera::RayFromPixel through T_W_C): argmin_P sum |(I -
-// d d^T)(P - o)|^2; false when the rays are near parallel (smallest
-// eigenvalue below 1e-6 of the largest) or the point is behind a ray origin.
+// d d^T)(P - o)|^2 (TriangulateMidpoint, solver/triangulate.h); false when
+// the rays are near parallel (smallest eigenvalue below 1e-6 of the largest)
+// or the point is behind a ray origin.
 bool TriangulateObservations(const SolverInput& in, const std::vector<SE3d>& T_W_C,
                              const std::vector<int>& obs, Eigen::Vector3d* p_W);
 
@@ -69,5 +77,17 @@ int RefinePoints(const SolverInput& in, const std::vector<SE3d>& T_W_C,
                  const std::vector<bool>& frame_ok, const std::vector<bool>& use, double sigma_px,
                  double huber_sigmas, int threads, std::vector<std::array<double, 3>>* points,
                  std::vector<bool>* valid);
+
+// The keyframe stride of a solve: options.keyframe_stride when > 0, else
+// automatic (SolveOptions::keyframe_stride): 1 for a shot of at most
+// keyframe_auto_frames frames, else the stride at which the median track spans
+// keyframe_track_span keyframes, within 2..16.
+int KeyframeStride(const SolveOptions& opt, const SolverInput& in);
+
+// The keyframed solve at `stride` (> 1): the whole solve (SolveLoaded) on the
+// keyframe sub-shot, after an IMU noise probe on a coarser set when the
+// keyframes are too many for the noise estimate (kMaxVceUnknowns), then the
+// densify above. The result is not assessed (SolveLoaded does it).
+Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& opt, int stride);
 
 }  // namespace pt

@@ -153,16 +153,16 @@ Status WriteReportJson(const std::string& path, const SolverInput& in, const Sol
       b["gyro_first_rad_s"] = {Num(bf[3]), Num(bf[4]), Num(bf[5])};
       b["accel_mean_m_s2"] = {Num(mean[0]), Num(mean[1]), Num(mean[2])};
       b["gyro_mean_rad_s"] = {Num(mean[3]), Num(mean[4]), Num(mean[5])};
-      b["accel_first_sigma"] = {Num(res.bias_sigma[0]), Num(res.bias_sigma[1]),
-                                Num(res.bias_sigma[2])};
-      b["gyro_first_sigma"] = {Num(res.bias_sigma[3]), Num(res.bias_sigma[4]),
-                               Num(res.bias_sigma[5])};
+      b["accel_first_sigma"] = {Num(res.uncertainty.bias_sigma[0]), Num(res.uncertainty.bias_sigma[1]),
+                                Num(res.uncertainty.bias_sigma[2])};
+      b["gyro_first_sigma"] = {Num(res.uncertainty.bias_sigma[3]), Num(res.uncertainty.bias_sigma[4]),
+                               Num(res.uncertainty.bias_sigma[5])};
     }
     j["biases"] = b;
     j["time_offset"] = {{"td_s", Num(res.state.td_s)},
-                        {"sigma_s", Num(res.td_sigma_s)},
+                        {"sigma_s", Num(res.uncertainty.td_sigma_s)},
                         {"note", "exposure = poll time + td, lens clock"}};
-    j["gravity_tilt"] = {{"sigma_deg", Num(res.tilt_sigma_rad * 180.0 / M_PI)},
+    j["gravity_tilt"] = {{"sigma_deg", Num(res.uncertainty.tilt_sigma_rad * 180.0 / M_PI)},
                          {"note", "1-sigma of the gravity direction (first frame tilt)"}};
     j["imu_noise_scale"] = {
         {"estimated", res.imu_noise_estimated},
@@ -177,16 +177,16 @@ Status WriteReportJson(const std::string& path, const SolverInput& in, const Sol
          "the final solve used (last_estimate: from its residuals; within 10 % when settled); "
          "estimated from the inertial residuals (variance component estimation) unless "
          "--no-imu-noise-estimation"}};
-    j["scale"] = {{"relative_sigma", Num(res.scale_sigma_rel)},
+    j["scale"] = {{"relative_sigma", Num(res.uncertainty.scale_sigma_rel)},
                   {"note",
                    "1-sigma of the first-to-last body distance over that distance "
                    "(covariance of the last pose; the first is fixed by the gauge)"}};
   }
-  j["covariance_ok"] = res.covariance_ok;
-  if (opt.use_imu && res.covariance_ok) {
+  j["covariance_ok"] = res.uncertainty.covariance_ok;
+  if (opt.use_imu && res.uncertainty.covariance_ok) {
     // How well each reported scalar is determined (solver/covariance.h).
     nlohmann::json params = nlohmann::json::array();
-    for (const ParameterDetermination& d : res.determination) {
+    for (const ParameterDetermination& d : res.uncertainty.determination) {
       nlohmann::json e = {{"name", d.name}, {"sigma", Num(d.sigma)}, {"status", d.status}};
       if (d.name == "td" && res.verdict.static_camera) {
         // The covariance's td information at rest is the sensor noise's
@@ -201,7 +201,7 @@ Status WriteReportJson(const std::string& path, const SolverInput& in, const Sol
       params.push_back(e);
     }
     nlohmann::json weak = nlohmann::json::array();
-    for (const WeakDirection& w : res.weak_directions) {
+    for (const WeakDirection& w : res.uncertainty.weak_directions) {
       nlohmann::json comp = nlohmann::json::object();
       for (const auto& [name, c] : w.components) comp[name] = Num(c);
       weak.push_back({{"sigma_over_prior", Num(w.sigma_over_prior)},
@@ -211,7 +211,7 @@ Status WriteReportJson(const std::string& path, const SolverInput& in, const Sol
     j["determination"] = {
         {"parameters", params},
         {"weak_directions", weak},
-        {"landmarks_left_out", res.covariance_landmarks_left_out},
+        {"landmarks_left_out", res.uncertainty.landmarks_left_out},
         {"note",
          "sigma: marginal 1-sigma (priors included; null: not determined, the information has "
          "no component along it). data_information_ratio = (prior_sigma / sigma)^2 - 1, the "

@@ -24,7 +24,8 @@
 #include <string>
 #include <vector>
 
-#include "solver/solve.h"
+#include "solver/options.h"
+#include "solver/state.h"
 
 namespace pt {
 

@@ -251,7 +251,7 @@ SolveVerdict AssessSolve(const SolverInput& in, const SolveResult& res, bool use
   }
 
   // Uncertainty and the inertial part.
-  if (use_imu && !res.covariance_ok) {  // vision-only solves report no sigmas
+  if (use_imu && !res.uncertainty.covariance_ok) {  // vision-only solves report no sigmas
     add("uncertainty", VerdictLevel::kDegraded,
         "the uncertainties could not be computed (covariance not positive definite): the "
         "reported sigmas are missing");
@@ -278,11 +278,11 @@ SolveVerdict AssessSolve(const SolverInput& in, const SolveResult& res, bool use
               "mistimed");
     }
   }
-  if (use_imu && res.covariance_ok && res.scale_sigma_rel > o.max_scale_rel_sigma) {
+  if (use_imu && res.uncertainty.covariance_ok && res.uncertainty.scale_sigma_rel > o.max_scale_rel_sigma) {
     v.not_determined.push_back("scale");
     add("scale", VerdictLevel::kDegraded,
         "the metric scale is weakly determined (relative sigma " +
-            Fmt(100 * res.scale_sigma_rel) + " %)");
+            Fmt(100 * res.uncertainty.scale_sigma_rel) + " %)");
   }
   // Several independent signs that the solution disagrees with the tracks
   // (frames dropped, inliers lost, residuals high, the path jumping): each

@@ -13,9 +13,11 @@
 #include "core/frames.h"
 #include "imu/preintegration_factor.h"
 #include "lie/so3.h"
+#include "solver/frame_windows.h"
 #include "solver/gyro_bias_init.h"
 #include "solver/ordering.h"
 #include "solver/residuals.h"
+#include "solver/triangulate.h"
 
 namespace pt {
 namespace {
@@ -491,22 +493,6 @@ struct EpipolarCost {
   }
 };
 
-// Midpoint triangulation of rays (origins o_i, unit directions d_i, world):
-// P = argmin sum |(I - d_i d_i^T)(P - o_i)|^2. False if ill-conditioned.
-bool TriangulateRays(const std::vector<Vec3>& o, const std::vector<Vec3>& d, Vec3* P) {
-  Mat3 A = Mat3::Zero();
-  Vec3 b = Vec3::Zero();
-  for (size_t i = 0; i < o.size(); ++i) {
-    const Mat3 Q = Mat3::Identity() - d[i] * d[i].transpose();
-    A += Q;
-    b += Q * o[i];
-  }
-  Eigen::SelfAdjointEigenSolver<Mat3> es(A);
-  if (es.eigenvalues()[0] < 1e-10 * std::max(1.0, es.eigenvalues()[2])) return false;
-  *P = A.ldlt().solve(b);
-  return P->allFinite();
-}
-
 // The observations (index in frame a's list, index in frame b's) of the
 // landmarks seen in both frames a and b; of[k]: frame k's observation
 // indices in ascending landmark order (a merge of the two lists).
@@ -762,10 +748,9 @@ bool VisionSeed::Triangulate(int j, double min_angle_rad) {
   }
   if (widest < min_angle_rad) return false;
   Vec3 P;
-  if (!TriangulateRays(o, d, &P)) return false;
-  for (size_t a = 0; a < d.size(); ++a) {
-    if ((P - o[a]).dot(d[a]) <= 0) return false;
-  }
+  // The seed's conditioning (solver/triangulate.h).
+  if (!TriangulateMidpoint(o, d, MidpointConditioning{1e-10, 1.0}, &P)) return false;
+  if (!InFrontOfRays(o, d, P)) return false;
   P_[j] = P;
   has_P_[j] = true;
   return true;
@@ -1101,82 +1086,6 @@ Eigen::Matrix3d WahbaRotation(const std::vector<Eigen::Vector3d>& a,
   Mat3 D = Mat3::Identity();
   D(2, 2) = (U * V.transpose()).determinant() < 0 ? -1.0 : 1.0;
   return U * D * V.transpose();
-}
-
-namespace {
-
-// `s` with its first and last sample repeated kImuEndHoldIntervals median
-// intervals before and after (vi_init.h, PreintegrateFrameWindows); `s`
-// itself when it has fewer than two samples.
-std::vector<ImuSample> WithHeldEnds(const std::vector<ImuSample>& s) {
-  if (s.size() < 2) return s;
-  const int64_t hold = kImuEndHoldIntervals * MedianSampleIntervalNs(s);
-  std::vector<ImuSample> out;
-  out.reserve(s.size() + 2);
-  ImuSample first = s.front(), last = s.back();
-  first.t_ns -= hold;
-  last.t_ns += hold;
-  out.push_back(first);
-  out.insert(out.end(), s.begin(), s.end());
-  out.push_back(last);
-  return out;
-}
-
-bool HeldCovers(const std::vector<ImuSample>& s, int64_t t0_ns, int64_t t1_ns) {
-  if (s.size() < 2) return !s.empty() && s.front().t_ns <= t0_ns && s.back().t_ns >= t1_ns;
-  const int64_t hold = kImuEndHoldIntervals * MedianSampleIntervalNs(s);
-  return s.front().t_ns - hold <= t0_ns && s.back().t_ns + hold >= t1_ns;
-}
-
-}  // namespace
-
-bool ImuCoversWithHeldEnds(const DecodedImu& imu, int64_t t0_ns, int64_t t1_ns) {
-  return t1_ns >= t0_ns && !imu.accel.empty() && !imu.gyro.empty() &&
-         HeldCovers(imu.accel, t0_ns, t1_ns) && HeldCovers(imu.gyro, t0_ns, t1_ns);
-}
-
-FrameWindows PreintegrateFrameWindows(const SolverInput& input, const ImuNoiseParams& noise,
-                                      double td_s, const std::vector<std::array<double, 6>>& bias) {
-  FrameWindows w;
-  const size_t n = input.frames.size();
-  w.pim.resize(n > 0 ? n - 1 : 0);
-  w.valid.assign(w.pim.size(), false);
-  if (!input.has_imu) return w;
-  const std::vector<ImuSample> accel = WithHeldEnds(input.imu.accel);
-  const std::vector<ImuSample> gyro = WithHeldEnds(input.imu.gyro);
-  const int64_t td_ns = int64_t(std::llround(td_s * 1e9));
-  // A window over a gap in either stream (bursts lost with a dropped poll)
-  // is not covered: integrated across the gap with the samples either side
-  // held it is wrong by far more than its covariance says (issue 15: 3
-  // dropped polls made the solve 6x worse and left a frame unsolved). Gap:
-  // an interval over kMaxGapIntervals median intervals.
-  constexpr int64_t kMaxGapIntervals = 4;
-  const int64_t max_gap_a = kMaxGapIntervals * MedianSampleIntervalNs(input.imu.accel);
-  const int64_t max_gap_g = kMaxGapIntervals * MedianSampleIntervalNs(input.imu.gyro);
-  for (size_t k = 0; k + 1 < n; ++k) {
-    const int64_t t0 = input.frames[k].poll_ns + td_ns;
-    const int64_t t1 = input.frames[k + 1].poll_ns + td_ns;
-    if (t1 <= t0 || !CoversWindow(accel, gyro, t0, t1)) continue;
-    if (LargestSampleGapNs(input.imu.accel, t0, t1) > max_gap_a ||
-        LargestSampleGapNs(input.imu.gyro, t0, t1) > max_gap_g) {
-      continue;
-    }
-    // A saturated sample (int16 full scale) in or next to the window: its
-    // value is a bound, not the motion; not covered either (issue 15).
-    auto clipped_in = [&](const std::vector<int64_t>& c) {
-      const auto it = std::lower_bound(c.begin(), c.end(), t0 - max_gap_a);
-      return it != c.end() && *it <= t1 + max_gap_a;
-    };
-    if (clipped_in(input.imu.accel_clipped_ns) || clipped_in(input.imu.gyro_clipped_ns)) continue;
-    ImuBias b;
-    if (!bias.empty()) {
-      b.accel = Eigen::Vector3d(bias[k][0], bias[k][1], bias[k][2]);
-      b.gyro = Eigen::Vector3d(bias[k][3], bias[k][4], bias[k][5]);
-    }
-    w.pim[k] = PreintegrateTwoClock(accel, gyro, t0, t1, b, noise, true);
-    w.valid[k] = true;
-  }
-  return w;
 }
 
 namespace {

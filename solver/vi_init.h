@@ -104,7 +104,9 @@
 
 #include "core/result.h"
 #include "imu/preintegration.h"
-#include "solver/solve.h"
+#include "solver/frame_windows.h"
+#include "solver/options.h"
+#include "solver/state.h"
 
 namespace pt {
 
@@ -145,38 +147,6 @@ struct InitReport {
 // options.use_imu (requires input.has_imu), vision only otherwise.
 Status InitializeStates(const SolverInput& input, const SolveOptions& options, SolveState* state,
                         InitReport* report);
-
-// Frame-to-frame preintegrated windows at the given time offset and per-frame
-// linearisation biases (bias[k] for the window starting at frame k; empty:
-// zero). Entry k is the window [t_k + td, t_{k+1} + td]; valid[k] false where
-// the samples do not cover it (or no inertial stream).
-struct FrameWindows {
-  std::vector<PreintegratedImu> pim;
-  std::vector<bool> valid;
-};
-// A window over a gap in either sample stream (an interval over 4 median
-// intervals: bursts lost with a dropped poll) is not covered (valid false):
-// integrated across the gap it is wrong by far more than its covariance says.
-// (Tried: integrating across with the covariance inflated by the signal's
-// spread near the gap, fully correlated over it: worse, 43 of 48 frames on
-// one seed; tests/solver/dropped_polls_test.cc.)
-// The streams' ends are held: the last frame's exposure lies td after its
-// poll, and no burst follows the last poll, so the last window ends after the
-// last sample (and with td < 0 the first starts before the first sample);
-// without the hold every shot's last frame had no window and rested on the
-// tracks alone (issue 13: the EuRoC whole flight's last frame, 9 cm and 5.6
-// deg from its neighbour, ended unsolved). Up to kImuEndHoldIntervals median
-// sample intervals beyond an end, the end sample is held (zero-order); the
-// hold's error over 2 intervals (8.4 ms at 238 Hz) is the signal's change
-// there, ~0.3 mrad in a 10 rad/s^2 whip, under a frame's rotation noise.
-// Further out the window is not covered.
-constexpr int64_t kImuEndHoldIntervals = 2;
-FrameWindows PreintegrateFrameWindows(const SolverInput& input, const ImuNoiseParams& noise,
-                                      double td_s,
-                                      const std::vector<std::array<double, 6>>& bias = {});
-// True if PreintegrateFrameWindows's streams (the ends held as above) cover
-// [t0_ns, t1_ns]; gaps and saturation are not looked at.
-bool ImuCoversWithHeldEnds(const DecodedImu& imu, int64_t t0_ns, int64_t t1_ns);
 
 // Rotation R maximising sum_i w_i a_i . (R b_i) (Wahba's problem, unit vectors
 // a_i, b_i; Kabsch: SVD of M = sum w_i a_i b_i^T = U S V^T, R = U diag(1, 1,

@@ -46,7 +46,7 @@ inline Eigen::Matrix<double, 7, 1> TdBiasError(const SolveResult& r, const nlohm
 // NEES of TdBiasError; infinity when the covariance is not positive definite.
 inline double TdBiasNees(const SolveResult& r, const nlohmann::json& params) {
   const Eigen::Matrix<double, 7, 1> e = TdBiasError(r, params);
-  const Eigen::LLT<Eigen::Matrix<double, 7, 7>> llt(r.td_bias_cov);
+  const Eigen::LLT<Eigen::Matrix<double, 7, 7>> llt(r.uncertainty.td_bias_cov);
   if (llt.info() != Eigen::Success) return INFINITY;
   return e.dot(llt.solve(e));
 }

@@ -60,13 +60,13 @@ TEST(Determinism, NodalPanSameBitsEveryRunAndThreadCount) {
     const Status ws = WriteSolveOutputs(out, input, r.value(), opt);
     ASSERT_TRUE(ws.ok()) << ws.error();
     outs.push_back(out);
-    sigma_ba_z.push_back(r->bias_sigma[2]);
+    sigma_ba_z.push_back(r->uncertainty.bias_sigma[2]);
     std::cerr << "run " << run << " (threads " << threads[run] << "): b_a[2] "
-              << r->state.bias[0][2] << " sigma " << r->bias_sigma[2] << ", td sigma "
-              << r->td_sigma_s * 1e3 << " ms\n";
+              << r->state.bias[0][2] << " sigma " << r->uncertainty.bias_sigma[2] << ", td sigma "
+              << r->uncertainty.td_sigma_s * 1e3 << " ms\n";
     if (run == 0) {
-      EXPECT_TRUE(r->covariance_ok);
-      EXPECT_EQ(r->determination.size(), 10u);  // td, 6 biases, 2 tilt, scale
+      EXPECT_TRUE(r->uncertainty.covariance_ok);
+      EXPECT_EQ(r->uncertainty.determination.size(), 10u);  // td, 6 biases, 2 tilt, scale
       for (const auto& w : r->warnings) {
         EXPECT_EQ(w.find("do not determine"), std::string::npos) << w;
       }

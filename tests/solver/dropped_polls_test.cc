@@ -73,7 +73,7 @@ Outcome SolveCase(const std::string& name, int seed, const std::vector<int>& dro
   o.position_rmse_m = ev->position_rmse_m;
   o.frames = int(r->frames.size());
   for (const auto& f : r->frames) o.solved += f.solved ? 1 : 0;
-  if (ev->td_error_s && r->td_sigma_s > 0) o.td_err_sigmas = std::abs(*ev->td_error_s) / r->td_sigma_s;
+  if (ev->td_error_s && r->uncertainty.td_sigma_s > 0) o.td_err_sigmas = std::abs(*ev->td_error_s) / r->uncertainty.td_sigma_s;
   for (const auto& w : r->warnings) o.skipped_windows += w.find("IMU window skipped") != std::string::npos;
   return o;
 }

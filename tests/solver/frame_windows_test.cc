@@ -3,7 +3,7 @@
 // follows the last poll, so the last window ends after the last sample (by
 // the last burst's age + td: 0-38 ms) and was never covered. The streams'
 // ends are now held for up to kImuEndHoldIntervals median sample intervals
-// (solver/vi_init.h), which covers the last window when the last burst is
+// (solver/frame_windows.h), which covers the last window when the last burst is
 // fresh; further out the frame is resected (solver/resect.h, resect_test).
 #include <gtest/gtest.h>
 
@@ -13,8 +13,8 @@
 #include <string>
 
 #include "datasets_synth/synth.h"
+#include "solver/frame_windows.h"
 #include "solver/shot_input.h"
-#include "solver/vi_init.h"
 
 namespace pt {
 namespace {

@@ -209,7 +209,7 @@ TEST(GyroBiasInit, EurocReplayMidFlightSolves) {
             << init.vision_sigma_px << " / " << init.joint_sigma_px << " px; solved " << solved << "/"
             << r.value().frames.size() << ", position RMSE " << ev.value().position_rmse_m * 100
             << " cm (yaw + translation; tilt " << ev.value().gravity_rmse_deg << " deg, sigma "
-            << r.value().tilt_sigma_rad * 180.0 / M_PI << "), " << rig.position_rmse_m * 100
+            << r.value().uncertainty.tilt_sigma_rad * 180.0 / M_PI << "), " << rig.position_rmse_m * 100
             << " cm (rigid from the rotations), rotation shape " << rig.rotation_rmse_deg
             << " deg, td "
             << r.value().state.td_s * 1e3 << " ms\n";
@@ -244,7 +244,7 @@ TEST(GyroBiasInit, EurocReplayMidFlightSolves) {
   }
   // Gravity within 3 reported tilt sigmas (0.205 deg against 0.078: 2.6;
   // 4.4 when the IMU noise factors were clamped at 30, the IMU overweighted).
-  EXPECT_LE(ev.value().gravity_rmse_deg, 3.0 * r.value().tilt_sigma_rad * 180.0 / M_PI);
+  EXPECT_LE(ev.value().gravity_rmse_deg, 3.0 * r.value().uncertainty.tilt_sigma_rad * 180.0 / M_PI);
 }
 
 }  // namespace

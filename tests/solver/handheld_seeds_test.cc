@@ -86,7 +86,7 @@ TEST_P(HandheldSeed, ConvergesToTruth) {
   // Diagnostic: yaw aligned from the rotations instead of the positions.
   const TrajectoryScore yaw_rot =
       AlignAndScore(*est, *truth, AlignMode::kYawTranslation, /*min_spread_m=*/1e9);
-  const double tilt_sigma_deg = r->tilt_sigma_rad * 180.0 / M_PI;
+  const double tilt_sigma_deg = r->uncertainty.tilt_sigma_rad * 180.0 / M_PI;
   std::cerr << "seed " << seed << ": position RMSE " << sc.position_rmse_m * 1e3
             << " mm, rotation RMSE " << sc.rotation_rmse_deg << " deg (tilt "
             << sc.tilt_rmse_deg << ", sigma " << tilt_sigma_deg << "; shape "
@@ -107,11 +107,11 @@ TEST(HandheldSeeds, NeesOverSeedsWithinChi2Interval) {
   int n = 0;
   for (int seed = 1; seed <= 8; ++seed) {
     const SeedRun& run = SolveSeed(seed);
-    ASSERT_TRUE(run.result.covariance_ok) << seed;
+    ASSERT_TRUE(run.result.uncertainty.covariance_ok) << seed;
     const double nees = TdBiasNees(run.result, run.params);
     const Eigen::Matrix<double, 7, 1> e = TdBiasError(run.result, run.params);
     std::cerr << "seed " << seed << ": NEES " << nees << " (z:";
-    for (int i = 0; i < 7; ++i) std::cerr << " " << e[i] / std::sqrt(run.result.td_bias_cov(i, i));
+    for (int i = 0; i < 7; ++i) std::cerr << " " << e[i] / std::sqrt(run.result.uncertainty.td_bias_cov(i, i));
     std::cerr << ")\n";
     sum += nees;
     ++n;

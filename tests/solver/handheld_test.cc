@@ -98,7 +98,7 @@ TEST(HandheldSolve, TrajectoryAccuracy) {
   // bias here (docs/solver.md). What is asserted instead: (1) the tilt error is
   // consistent with the reported tilt sigma (3 sigma), (2) the trajectory's
   // rotations are right to 0.02 deg once a constant rotation is removed.
-  const double tilt_sigma_deg = s.result.tilt_sigma_rad * 180.0 / M_PI;
+  const double tilt_sigma_deg = s.result.uncertainty.tilt_sigma_rad * 180.0 / M_PI;
   std::cerr << "reported tilt sigma " << tilt_sigma_deg << " deg\n";
   EXPECT_GT(tilt_sigma_deg, 0.0);
   EXPECT_LE(sc.tilt_rmse_deg, kZ999 * tilt_sigma_deg);  // false alarm <= 0.1 %
@@ -114,18 +114,18 @@ TEST(HandheldSolve, TimeOffsetAndBiases) {
   const double td_true = p["time_offset_td_s"].get<double>();
   const double td = s.result.state.td_s;
   std::cerr << "td " << td * 1e3 << " ms (truth " << td_true * 1e3 << ", sigma "
-            << s.result.td_sigma_s * 1e3 << " ms)\n";
+            << s.result.uncertainty.td_sigma_s * 1e3 << " ms)\n";
   EXPECT_NEAR(td, td_true, 0.5e-3);
   const auto ba = p["imu"]["accel"]["bias_initial"];
   const auto bg = p["imu"]["gyro"]["bias_initial"];
   const auto& b = s.result.state.bias[0];
   for (int i = 0; i < 3; ++i) {
     std::cerr << "b_a[" << i << "] " << b[i] << " truth " << ba[i].get<double>() << " sigma "
-              << s.result.bias_sigma[i] << "   b_g[" << i << "] " << b[3 + i] << " truth "
-              << bg[i].get<double>() << " sigma " << s.result.bias_sigma[3 + i] << "\n";
+              << s.result.uncertainty.bias_sigma[i] << "   b_g[" << i << "] " << b[3 + i] << " truth "
+              << bg[i].get<double>() << " sigma " << s.result.uncertainty.bias_sigma[3 + i] << "\n";
   }
-  ASSERT_TRUE(s.result.covariance_ok);
-  EXPECT_GT(s.result.td_sigma_s, 0.0);
+  ASSERT_TRUE(s.result.uncertainty.covariance_ok);
+  EXPECT_GT(s.result.uncertainty.td_sigma_s, 0.0);
   // Consistency: td and the first-frame biases jointly, NEES (7 dof) below
   // its 99.9 % quantile (consistency_util.h).
   const double nees = TdBiasNees(s.result, p);

@@ -163,16 +163,16 @@ ShotRun SolveWithNoiseScale(double k, bool estimate = true) {
 double CheckConsistency(const ShotRun& run, const std::string& what, bool assert_them) {
   SCOPED_TRACE(what);
   const SolveResult& r = run.result;
-  EXPECT_TRUE(r.covariance_ok);
+  EXPECT_TRUE(r.uncertainty.covariance_ok);
   const Eigen::Matrix<double, 7, 1> e = TdBiasError(r, run.params);
   for (int i = 0; i < 7; ++i) {
-    const double sd = std::sqrt(r.td_bias_cov(i, i));
+    const double sd = std::sqrt(r.uncertainty.td_bias_cov(i, i));
     EXPECT_GT(sd, 0.0) << i;
     std::cerr << "  " << what << " [td, b_a, b_g][" << i << "]: error " << e[i] << ", sigma "
               << sd << " (" << e[i] / sd << " sigma)\n";
   }
   const double nees = TdBiasNees(r, run.params);
-  const double tilt_sigma_deg = r.tilt_sigma_rad * 180.0 / M_PI;
+  const double tilt_sigma_deg = r.uncertainty.tilt_sigma_rad * 180.0 / M_PI;
   std::cerr << "  " << what << ": NEES " << nees << " (99.9 % quantile " << kChi2Dof7Q999
             << "), tilt " << run.ev.gravity_rmse_deg << " deg (sigma " << tilt_sigma_deg << ")\n";
   if (assert_them) {

@@ -69,11 +69,11 @@ Take SolveRealTake(const std::string& scenario) {
             << " mm (yaw + translation), " << t.ev_sim.position_rmse_m * 1e3
             << " mm after a similarity (path " << t.ev.path_length_m << " m), scale error "
             << (t.ev.scale_error ? *t.ev.scale_error : 0.0) << " (sigma "
-            << t.result.scale_sigma_rel << "), rotation shape " << t.rig.rotation_rmse_deg
+            << t.result.uncertainty.scale_sigma_rel << "), rotation shape " << t.rig.rotation_rmse_deg
             << " deg, tilt " << t.ev.gravity_rmse_deg << " deg (sigma "
-            << t.result.tilt_sigma_rad * kRadToDeg << "), td error "
+            << t.result.uncertainty.tilt_sigma_rad * kRadToDeg << "), td error "
             << (t.ev.td_error_s ? *t.ev.td_error_s * 1e3 : 0.0) << " ms (sigma "
-            << t.result.td_sigma_s * 1e3 << "), IMU variance factors accel "
+            << t.result.uncertainty.td_sigma_s * 1e3 << "), IMU variance factors accel "
             << t.result.imu_noise_scale_accel << " gyro " << t.result.imu_noise_scale_gyro
             << ", verdict " << VerdictName(t.result.verdict.level) << "\n";
   return t;
@@ -89,8 +89,8 @@ void CheckCommon(const Take& t) {
   const double sigma = t.params["tracks"]["sigma_px"].get<double>();
   EXPECT_NEAR(t.result.rms_px, sigma, 0.15 * sigma);
   EXPECT_LE(t.rig.rotation_rmse_deg, 0.02);
-  ASSERT_TRUE(t.result.covariance_ok);
-  const double tilt_sigma_deg = t.result.tilt_sigma_rad * kRadToDeg;
+  ASSERT_TRUE(t.result.uncertainty.covariance_ok);
+  const double tilt_sigma_deg = t.result.uncertainty.tilt_sigma_rad * kRadToDeg;
   EXPECT_GT(tilt_sigma_deg, 0.0);
   EXPECT_LE(t.ev.gravity_rmse_deg, kZ999 * tilt_sigma_deg);
   ASSERT_TRUE(t.ev.td_error_s.has_value());
@@ -113,8 +113,8 @@ TEST(RealTake, Dolly) {
   const Take t = SolveRealTake("dolly");
   CheckCommon(t);
   ASSERT_TRUE(t.ev.scale_error.has_value());
-  EXPECT_GT(t.result.scale_sigma_rel, 0.0);
-  EXPECT_LE(std::abs(*t.ev.scale_error), kZ999 * t.result.scale_sigma_rel);
+  EXPECT_GT(t.result.uncertainty.scale_sigma_rel, 0.0);
+  EXPECT_LE(std::abs(*t.ev.scale_error), kZ999 * t.result.uncertainty.scale_sigma_rel);
   EXPECT_LE(t.ev_sim.position_rmse_m, 0.0015 * t.ev.path_length_m);
 }
 

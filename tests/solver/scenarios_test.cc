@@ -88,7 +88,7 @@ const Solved& SolveScenario(const std::string& scenario, int frames, const std::
             << s->ev.position_rmse_m * 1e3 << " mm (path " << s->ev.path_length_m
             << " m), rotation RMSE " << s->ev.rotation_rmse_deg << " deg (yaw from rotations "
             << s->ev_rot.rotation_rmse_deg << "), tilt "
-            << s->ev.gravity_rmse_deg << " deg (sigma " << s->result.tilt_sigma_rad * kRadToDeg
+            << s->ev.gravity_rmse_deg << " deg (sigma " << s->result.uncertainty.tilt_sigma_rad * kRadToDeg
             << ")\n";
   return *(cache[key] = std::move(s));
 }
@@ -107,7 +107,7 @@ void CheckCommon(const Solved& s) {
   // Rotation: the tilt error magnitude within 3.29 sqrt(trace) of its
   // reported covariance (false alarm <= 0.1 %, consistency_util.h); the
   // shape to 0.02 deg.
-  const double tilt_sigma_deg = s.result.tilt_sigma_rad * kRadToDeg;
+  const double tilt_sigma_deg = s.result.uncertainty.tilt_sigma_rad * kRadToDeg;
   EXPECT_GT(tilt_sigma_deg, 0.0);
   EXPECT_LE(s.ev.gravity_rmse_deg, kZ999 * tilt_sigma_deg);
   auto est = ReadCameraCsv(s.out + "/camera.csv");
@@ -122,19 +122,19 @@ void CheckCommon(const Solved& s) {
   // biases jointly (NEES, 7 dof, below its 99.9 % quantile), the scale
   // within 3.29 sigma (two-sided 0.1 %). The outcome on these fixed seeds is
   // deterministic (issue 12).
-  ASSERT_TRUE(s.result.covariance_ok);
+  ASSERT_TRUE(s.result.uncertainty.covariance_ok);
   ASSERT_TRUE(s.ev.td_error_s.has_value());
-  EXPECT_GT(s.result.td_sigma_s, 0.0);
+  EXPECT_GT(s.result.uncertainty.td_sigma_s, 0.0);
   if (s.ev.scale_error.has_value()) {
-    std::cerr << "  scale error " << *s.ev.scale_error << " (sigma " << s.result.scale_sigma_rel
+    std::cerr << "  scale error " << *s.ev.scale_error << " (sigma " << s.result.uncertainty.scale_sigma_rel
               << ")\n";
-    EXPECT_GT(s.result.scale_sigma_rel, 0.0);
-    EXPECT_LE(std::abs(*s.ev.scale_error), kZ999 * s.result.scale_sigma_rel);
+    EXPECT_GT(s.result.uncertainty.scale_sigma_rel, 0.0);
+    EXPECT_LE(std::abs(*s.ev.scale_error), kZ999 * s.result.uncertainty.scale_sigma_rel);
   }
   const Eigen::Matrix<double, 7, 1> e = TdBiasError(s.result, s.params);
   static const char* kNames[7] = {"td", "b_a[0]", "b_a[1]", "b_a[2]", "b_g[0]", "b_g[1]", "b_g[2]"};
   for (int i = 0; i < 7; ++i) {
-    const double sd = std::sqrt(s.result.td_bias_cov(i, i));
+    const double sd = std::sqrt(s.result.uncertainty.td_bias_cov(i, i));
     EXPECT_GT(sd, 0.0) << kNames[i];
     std::cerr << "  " << kNames[i] << " error " << e[i] << " (sigma " << sd << ", "
               << e[i] / sd << " sigma)\n";
@@ -288,9 +288,9 @@ TEST_P(ImuNoiseMismatch, HandheldStaysWithinTargets) {
   const TrajectoryScore rig = AlignAndScore(*est, *truth, AlignMode::kRigidFromRotations);
   std::cerr << "IMU noise x" << k << ": position RMSE " << ev->position_rmse_m * 1e3
             << " mm, rotation RMSE " << ev->rotation_rmse_deg << " deg (tilt "
-            << ev->gravity_rmse_deg << ", sigma " << r->tilt_sigma_rad * kRadToDeg << "; shape "
+            << ev->gravity_rmse_deg << ", sigma " << r->uncertainty.tilt_sigma_rad * kRadToDeg << "; shape "
             << rig.rotation_rmse_deg << "), td error " << ev->td_error_s.value_or(0) * 1e3
-            << " ms (sigma " << r->td_sigma_s * 1e3 << "), RMS " << r->rms_px << " px\n";
+            << " ms (sigma " << r->uncertainty.td_sigma_s * 1e3 << "), RMS " << r->rms_px << " px\n";
   EXPECT_EQ(ev->matched_frames, int(input.frames.size()));
   EXPECT_LE(ev->position_rmse_m, 2e-3);
   EXPECT_NEAR(r->rms_px, so.tracks.noise_px, 0.15 * so.tracks.noise_px);
@@ -305,14 +305,14 @@ TEST_P(ImuNoiseMismatch, HandheldStaysWithinTargets) {
   std::cerr << "  IMU noise factors: accel " << r->imu_noise_scale_accel << ", gyro "
             << r->imu_noise_scale_gyro << " (true " << k * k << ")\n";
   EXPECT_TRUE(r->imu_noise_estimated);
-  ASSERT_TRUE(r->covariance_ok);
-  EXPECT_LE(ev->gravity_rmse_deg, kZ999 * r->tilt_sigma_rad * kRadToDeg);
+  ASSERT_TRUE(r->uncertainty.covariance_ok);
+  EXPECT_LE(ev->gravity_rmse_deg, kZ999 * r->uncertainty.tilt_sigma_rad * kRadToDeg);
   std::ifstream pf(dir + "/shot/truth/params.json");
   const nlohmann::json params = nlohmann::json::parse(pf);
   const Eigen::Matrix<double, 7, 1> e = TdBiasError(r.value(), params);
   for (int i = 0; i < 7; ++i) {
     std::cerr << "  [td, b_a, b_g][" << i << "] error " << e[i] << " (sigma "
-              << std::sqrt(r->td_bias_cov(i, i)) << ")\n";
+              << std::sqrt(r->uncertainty.td_bias_cov(i, i)) << ")\n";
   }
   const double nees = TdBiasNees(r.value(), params);
   std::cerr << "  NEES [td, b_a, b_g] " << nees << " (99.9 % quantile " << kChi2Dof7Q999 << ")\n";

@@ -70,8 +70,8 @@ Case Build() {
   }
   c.res.observations = c.res.inliers = int(c.in.observations.size());
   c.res.rms_px = 0.3;
-  c.res.covariance_ok = true;
-  c.res.scale_sigma_rel = 0.002;
+  c.res.uncertainty.covariance_ok = true;
+  c.res.uncertainty.scale_sigma_rel = 0.002;
   c.res.landmarks = np;
   return c;
 }
@@ -171,7 +171,7 @@ TEST(Verdict, ResidualsAndInliers) {
 
 TEST(Verdict, UncertaintyDepthsAndImu) {
   Case c = Build();
-  c.res.covariance_ok = false;
+  c.res.uncertainty.covariance_ok = false;
   EXPECT_TRUE(Names(AssessSolve(c.in, c.res, true), "uncertainty", VerdictLevel::kDegraded));
   // Vision only: no sigmas are reported, none are missing.
   EXPECT_FALSE(Names(AssessSolve(c.in, c.res, false), "uncertainty", VerdictLevel::kDegraded));
