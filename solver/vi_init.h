@@ -28,7 +28,7 @@
 //       spread about its mean below 0.1 rad/s);
 //    c. "zero": the former init.
 //    Order: zero first unless a candidate lies beyond 3 gyro_bias_prior_sigma,
-//    then a, b, c (GyroBiasCandidates in vi_init.cc says why).
+//    then a, b, c (GyroBiasCandidates in init_gyro.h says why).
 //    The kept b_g goes into the state (every frame's b_g), and the kept
 //    candidate's td (the full solve refines it).
 // 2. Vision stage (A): structure and positions up to scale, rotations fixed:
@@ -147,12 +147,5 @@ struct InitReport {
 // options.use_imu (requires input.has_imu), vision only otherwise.
 Status InitializeStates(const SolverInput& input, const SolveOptions& options, SolveState* state,
                         InitReport* report);
-
-// Rotation R maximising sum_i w_i a_i . (R b_i) (Wahba's problem, unit vectors
-// a_i, b_i; Kabsch: SVD of M = sum w_i a_i b_i^T = U S V^T, R = U diag(1, 1,
-// det(U V^T)) V^T). Throws std::invalid_argument if the sizes differ.
-Eigen::Matrix3d WahbaRotation(const std::vector<Eigen::Vector3d>& a,
-                              const std::vector<Eigen::Vector3d>& b,
-                              const std::vector<double>& w = {});
 
 }  // namespace pt
