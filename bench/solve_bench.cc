@@ -56,7 +56,7 @@ void BM_SolveHandheld48(benchmark::State& state) {
   pt::SolveOptions opt;
   // ceres_threads 1 is the deterministic default; 2 shows what it costs.
   opt.ceres_threads = int(state.range(0));
-  opt.compute_covariance = state.range(1) != 0;
+  opt.ba.compute_covariance = state.range(1) != 0;
   RunSolve(state, shot, opt);
 }
 BENCHMARK(BM_SolveHandheld48)

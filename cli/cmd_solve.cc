@@ -97,13 +97,13 @@ void Setup(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--accel-bias-prior", args->accel_bias_prior,
                   "1-sigma (m/s^2, per axis) of the accelerometer's turn-on bias prior, "
-                  "centred on 0 (default " + Num(pt::SolveOptions().accel_bias_prior_sigma) +
+                  "centred on 0 (default " + Num(pt::SolveOptions().model.accel_bias_prior_sigma) +
                       "); on a shot with little rotation against gravity it sets the tilt's "
                       "uncertainty (tilt ~ b_a / 9.81; docs/solver.md)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--gyro-bias-prior", args->gyro_bias_prior,
                   "1-sigma (rad/s, per axis) of the gyro's turn-on bias prior, centred on the "
-                  "init's estimate (default " + Num(pt::SolveOptions().gyro_bias_prior_sigma) +
+                  "init's estimate (default " + Num(pt::SolveOptions().model.gyro_bias_prior_sigma) +
                       ")")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--keyframe-stride", args->keyframe_stride,
@@ -128,19 +128,19 @@ void Setup(CLI::App& app) {
   cmd->callback([args]() {
     pt::SolveOptions opt;
     opt.use_imu = !args->no_imu;
-    opt.pupil_shift = !args->no_pupil_shift;
-    opt.fixed_focus = args->fixed_focus;
-    opt.estimate_imu_noise = !args->no_imu_noise_estimation;
+    opt.input.pupil_shift = !args->no_pupil_shift;
+    opt.input.fixed_focus = args->fixed_focus;
+    opt.imu_noise_estimation.enabled = !args->no_imu_noise_estimation;
     opt.num_threads = args->threads;
     opt.ceres_threads = args->ceres_threads;
-    opt.noise_px = args->noise_px;
-    opt.keyframe_stride = args->keyframe_stride;
-    if (args->accel_bias_prior > 0) opt.accel_bias_prior_sigma = args->accel_bias_prior;
-    if (args->gyro_bias_prior > 0) opt.gyro_bias_prior_sigma = args->gyro_bias_prior;
+    opt.model.noise_px = args->noise_px;
+    opt.keyframes.stride = args->keyframe_stride;
+    if (args->accel_bias_prior > 0) opt.model.accel_bias_prior_sigma = args->accel_bias_prior;
+    if (args->gyro_bias_prior > 0) opt.model.gyro_bias_prior_sigma = args->gyro_bias_prior;
     if (!args->quiet) {
       opt.progress = pt::cli::StageMessages("solve");
     }
-    opt.tracks_path = args->tracks;
+    opt.input.tracks_path = args->tracks;
     pt::pipeline::TrackAndSolveOptions job;
     job.shot_dir = args->shot;
     job.out_dir = args->out;

@@ -48,7 +48,7 @@ Status TrackAndSolveController::PrepareOutput() {
 }
 
 bool TrackAndSolveController::NeedsTracking() const {
-  return options_.solve.tracks_path.empty() &&
+  return options_.solve.input.tracks_path.empty() &&
          !fs::exists(ShotPath(options_.shot_dir, "tracks.csv")) &&
          fs::is_directory(ShotPath(options_.shot_dir, "images"));
 }
@@ -58,13 +58,13 @@ Status TrackAndSolveController::TrackImages() {
   std::error_code ec;
   fs::create_directories(options_.out_dir, ec);
   if (ec) return Status::Fail(options_.out_dir + ": cannot create: " + ec.message());
-  options_.solve.tracks_path = (fs::path(options_.out_dir) / "tracks.csv").string();
+  options_.solve.input.tracks_path = (fs::path(options_.out_dir) / "tracks.csv").string();
   Note("solve: " + ShotPath(options_.shot_dir, "tracks.csv") + " not found: tracking " +
-       ShotPath(options_.shot_dir, "images") + " into " + options_.solve.tracks_path);
+       ShotPath(options_.shot_dir, "images") + " into " + options_.solve.input.tracks_path);
   auto tr = tracker::TrackShot(options_.shot_dir, options_.track, options_.track_progress);
   if (!tr.ok()) return Status::Fail(tr.error());
   for (const auto& w : tr->warnings) Note("track: warning: " + w);
-  const Status ts = tracker::WriteTracksCsv(options_.solve.tracks_path, tr->observations);
+  const Status ts = tracker::WriteTracksCsv(options_.solve.input.tracks_path, tr->observations);
   if (!ts.ok()) return ts;
   Note("solve: tracked " + std::to_string(tr->stats.tracks) + " tracks, " +
        std::to_string(tr->stats.observations) + " observations");
@@ -79,7 +79,7 @@ Status TrackAndSolveController::Solve() {
   auto res = SolveShot(options_.shot_dir, options_.solve, &result_.input);
   if (!res.ok()) return Status::Fail(res.error());
   result_.solve = std::move(res.value());
-  result_.tracks_path = options_.solve.tracks_path;
+  result_.tracks_path = options_.solve.input.tracks_path;
   return Status::Ok();
 }
 
@@ -104,11 +104,11 @@ Status TrackAndSolveController::SecondPass() {
                                 options_.second_pass_options, options_.second_pass_progress);
   if (!sp.ok()) return Status::Fail(sp.error());
   for (const auto& w : sp->warnings) Note("track: warning: " + w);
-  options_.solve.tracks_path = (fs::path(options_.out_dir) / "tracks_second_pass.csv").string();
-  const Status ts = tracker::WriteTracksCsv(options_.solve.tracks_path, sp->observations);
+  options_.solve.input.tracks_path = (fs::path(options_.out_dir) / "tracks_second_pass.csv").string();
+  const Status ts = tracker::WriteTracksCsv(options_.solve.input.tracks_path, sp->observations);
   if (!ts.ok()) return ts;
   Progress("solve: second pass: " + tracker::SecondPassSummary(sp->stats) + " -> " +
-           options_.solve.tracks_path + "; solving again");
+           options_.solve.input.tracks_path + "; solving again");
   result_.second_pass = sp->stats;
   return Status::Ok();
 }

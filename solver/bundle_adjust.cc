@@ -44,8 +44,8 @@ void ReportedUncertainty(ceres::Problem& problem, const MarginalCovarianceResult
   static const char* kNames[7] = {"td_s",         "accel_bias_x", "accel_bias_y", "accel_bias_z",
                                   "gyro_bias_x",  "gyro_bias_y",  "gyro_bias_z"};
   Eigen::VectorXd prior(7);
-  prior << opt.td_prior_sigma_s, Eigen::Vector3d::Constant(opt.accel_bias_prior_sigma),
-      Eigen::Vector3d::Constant(opt.gyro_bias_prior_sigma);
+  prior << opt.model.td_prior_sigma_s, Eigen::Vector3d::Constant(opt.model.accel_bias_prior_sigma),
+      Eigen::Vector3d::Constant(opt.model.gyro_bias_prior_sigma);
   bool any_undetermined = false;
   for (int a = 0; a < 7; ++a) {
     const bool u = undetermined(cols[a].first, cols[a].second);
@@ -147,13 +147,13 @@ class BundleAdjuster {
 
 void BundleAdjuster::PreintegrateWindows() {
   td_lin_ = s_->td_s;
-  if (opt_.use_imu) win_ = PreintegrateFrameWindows(in_, opt_.imu_noise, td_lin_, WindowBiases(*s_));
+  if (opt_.use_imu) win_ = PreintegrateFrameWindows(in_, opt_.model.imu_noise, td_lin_, WindowBiases(*s_));
   if (opt_.use_imu && config_.vce) {
     *config_.vce = VceSums{};
     win_a_ = SolveWindows(
-        *s_, PreintegrateFrameWindows(in_, AccelOnlyNoise(opt_.imu_noise), td_lin_, WindowBiases(*s_)));
+        *s_, PreintegrateFrameWindows(in_, AccelOnlyNoise(opt_.model.imu_noise), td_lin_, WindowBiases(*s_)));
     win_g_ = SolveWindows(
-        *s_, PreintegrateFrameWindows(in_, GyroOnlyNoise(opt_.imu_noise), td_lin_, WindowBiases(*s_)));
+        *s_, PreintegrateFrameWindows(in_, GyroOnlyNoise(opt_.model.imu_noise), td_lin_, WindowBiases(*s_)));
   }
 }
 
@@ -196,14 +196,14 @@ void BundleAdjuster::AddReprojection() {
           new ReprojectionSimilarityCost(&in_.cameras[o.frame_index],
                                          in_.frames[o.frame_index].T_B_C.inverse(), o.uv, sigma_px_,
                                          Eigen::Vector3d(s->points[o.landmark_index].data()), c),
-          new ceres::HuberLoss(opt_.huber_sigmas), s->T_W_B[o.frame_index].data(),
+          new ceres::HuberLoss(opt_.ba.huber_sigmas), s->T_W_B[o.frame_index].data(),
           config_.structure_similarity);
       continue;
     }
     problem_.AddResidualBlock(
         new ReprojectionCostAnalytic(&in_.cameras[o.frame_index],
                                      in_.frames[o.frame_index].T_B_C.inverse(), o.uv, sigma_px_),
-        new ceres::HuberLoss(opt_.huber_sigmas), s->T_W_B[o.frame_index].data(),
+        new ceres::HuberLoss(opt_.ba.huber_sigmas), s->T_W_B[o.frame_index].data(),
         s->points[o.landmark_index].data());
   }
 }
@@ -230,7 +230,7 @@ void BundleAdjuster::AddInertial() {
       AddPose(w.prev);
       AddPose(w.k);
       ceres::LossFunction* imu_loss =
-          opt_.imu_cauchy_chi2 > 0 ? new ceres::CauchyLoss(std::sqrt(opt_.imu_cauchy_chi2)) : nullptr;
+          opt_.ba.imu_cauchy_chi2 > 0 ? new ceres::CauchyLoss(std::sqrt(opt_.ba.imu_cauchy_chi2)) : nullptr;
       const auto id_imu = problem_.AddResidualBlock(
           imu_cost, imu_loss, s->T_W_B[w.prev].data(), s->v_W[w.prev].data(),
           s->bias[w.prev].data(), s->T_W_B[w.k].data(), s->v_W[w.k].data(), td);
@@ -265,7 +265,7 @@ void BundleAdjuster::AddGapLinks() {
     const double dt = double(in_.frames[b].poll_ns - in_.frames[a].poll_ns) * 1e-9;
     if (!(dt > 0)) continue;
     problem_.AddResidualBlock(
-        ImuBiasRandomWalkCost::Create(BiasRandomWalkCovariance(opt_.imu_noise, dt)), nullptr,
+        ImuBiasRandomWalkCost::Create(BiasRandomWalkCovariance(opt_.model.imu_noise, dt)), nullptr,
         s->bias[a].data(), s->bias[b].data());
   }
 }
@@ -277,13 +277,13 @@ void BundleAdjuster::AddPriors() {
     // Weak priors: biases of the first IMU frame, td.
     const int fb = FirstBiasFrame();
     Eigen::Matrix<double, 6, 1> b0 = Eigen::Matrix<double, 6, 1>::Zero(), sig;
-    sig << Eigen::Vector3d::Constant(opt_.accel_bias_prior_sigma),
-        Eigen::Vector3d::Constant(opt_.gyro_bias_prior_sigma);
+    sig << Eigen::Vector3d::Constant(opt_.model.accel_bias_prior_sigma),
+        Eigen::Vector3d::Constant(opt_.model.gyro_bias_prior_sigma);
     problem_.AddResidualBlock(
         new ceres::AutoDiffCostFunction<BiasPriorResidual, 6, 6>(new BiasPriorResidual(b0, sig)),
         nullptr, s->bias[fb].data());
     problem_.AddResidualBlock(new ceres::AutoDiffCostFunction<ScalarPriorResidual, 1, 1>(
-                                  new ScalarPriorResidual{0.0, 1.0 / opt_.td_prior_sigma_s}),
+                                  new ScalarPriorResidual{0.0, 1.0 / opt_.model.td_prior_sigma_s}),
                               nullptr, td);
   } else if (!opt_.use_imu && last_ != first_) {
     // Vision only: hold the scale by the first-last distance.
@@ -330,10 +330,10 @@ void BundleAdjuster::Solve(BaOutcome* out) {
   }
   so.linear_solver_ordering = DeterministicOrdering(problem_, point_list_, frame_list_);
   so.num_threads = std::max(1, opt_.ceres_threads);
-  so.max_num_iterations = opt_.max_iterations;
-  so.function_tolerance = 1e-6;
-  so.gradient_tolerance = 1e-10;
-  so.parameter_tolerance = 1e-8;
+  so.max_num_iterations = opt_.ba.max_iterations;
+  so.function_tolerance = opt_.ba.function_tolerance;
+  so.gradient_tolerance = opt_.ba.gradient_tolerance;
+  so.parameter_tolerance = opt_.ba.parameter_tolerance;
   so.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem_, &summary);

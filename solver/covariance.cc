@@ -11,6 +11,12 @@
 
 namespace pt {
 
+// One function of ~230 lines on purpose: one pass of an algorithm whose
+// steps hand large intermediate structures to each other (the Jacobian's
+// rows grouped by landmark -> the reduced matrix S by blocks -> its sparse
+// lower triangle -> the equilibrated factorisation or, rank-deficient, the
+// eigen-decomposition -> the wanted columns); each step is marked by its
+// comment below and the contract is the header's (solver/covariance.h).
 MarginalCovarianceResult ComputeMarginalCovariance(ceres::Problem* problem,
                                                    const std::vector<double*>& others,
                                                    const std::vector<double*>& points,

@@ -76,14 +76,14 @@ void FinalizeResult(const SolverInput& in, const SolveOptions& opt, const std::v
       s.frame_valid[k] = false;
       f.note = "solution not finite";
     }
-    if (s.frame_valid[k] && f.inliers < opt.min_observations_per_frame && !linked[k]) {
+    if (s.frame_valid[k] && f.inliers < opt.outliers.min_observations_per_frame && !linked[k]) {
       s.frame_valid[k] = false;
       f.note = "too few inliers and no inertial link";
     }
     // Most of a frame's tracks disagreeing with the solution: not solved
     // (a failed solve, not an outlier-rich frame: generated outliers are 2 %).
-    if (s.frame_valid[k] && f.observations >= opt.min_observations_per_frame &&
-        f.inliers < opt.min_inlier_fraction * f.observations) {
+    if (s.frame_valid[k] && f.observations >= opt.outliers.min_observations_per_frame &&
+        f.inliers < opt.outliers.min_inlier_fraction * f.observations) {
       s.frame_valid[k] = false;
       f.note = "most observations disagree with the solution (" + std::to_string(f.inliers) +
                " inliers of " + std::to_string(f.observations) + ")";
@@ -94,7 +94,7 @@ void FinalizeResult(const SolverInput& in, const SolveOptions& opt, const std::v
     }
   }
   res.landmarks = int(std::count(s.point_valid.begin(), s.point_valid.end(), true));
-  if (res.observations > 0 && res.inliers < opt.degraded_inlier_fraction * res.observations) {
+  if (res.observations > 0 && res.inliers < opt.outliers.degraded_inlier_fraction * res.observations) {
     res.warnings.push_back("solve degraded: only " +
                            std::to_string(100.0 * res.inliers / res.observations) +
                            " % of the observations are inliers (the solution disagrees with "
@@ -106,7 +106,7 @@ std::vector<bool> ImuLinked(const SolverInput& in, const SolveOptions& opt) {
   const int nf = int(in.frames.size());
   std::vector<bool> linked(nf, false);
   if (!opt.use_imu) return linked;
-  const FrameWindows win0 = PreintegrateFrameWindows(in, opt.imu_noise, 0.0);
+  const FrameWindows win0 = PreintegrateFrameWindows(in, opt.model.imu_noise, 0.0);
   for (int k = 0; k < nf; ++k) {
     linked[k] = (k > 0 && win0.valid[k - 1]) || (k + 1 < nf && win0.valid[k]);
   }

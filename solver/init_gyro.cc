@@ -76,7 +76,7 @@ std::vector<GyroCandidate> GyroBiasCandidates(const SolverInput& input, const So
                                               const GyroChain& chain0, InitReport* report,
                                               std::vector<RelativeRotation>* rel_out) {
   const int nf = int(input.frames.size());
-  const double sigma = options.noise_px > 0 ? options.noise_px : options.initial_noise_px;
+  const double sigma = options.model.noise_px > 0 ? options.model.noise_px : options.model.initial_noise_px;
   double f_px = 0;
   for (int k = 0; k < nf; ++k) f_px += input.cameras[k].f_px();
   f_px /= std::max(1, nf);
@@ -102,11 +102,11 @@ std::vector<GyroCandidate> GyroBiasCandidates(const SolverInput& input, const So
     b_lin = st.mean_gyro;
   }
   GyroBiasOptions go;
-  go.gyro_noise_density = options.imu_noise.gyro_noise_density.maxCoeff();
-  go.td_prior_sigma_s = options.td_prior_sigma_s;
+  go.gyro_noise_density = options.model.imu_noise.gyro_noise_density.maxCoeff();
+  go.td_prior_sigma_s = options.model.td_prior_sigma_s;
   FrameWindows w = win0;
   if (!b_lin.isZero()) {
-    w = PreintegrateFrameWindows(input, options.imu_noise, 0.0,
+    w = PreintegrateFrameWindows(input, options.model.imu_noise, 0.0,
                                  std::vector<std::array<double, 6>>(
                                      nf, {0, 0, 0, b_lin[0], b_lin[1], b_lin[2]}));
   }
@@ -115,7 +115,7 @@ std::vector<GyroCandidate> GyroBiasCandidates(const SolverInput& input, const So
     est = EstimateGyroBias(w.pim, w.valid, rel, b_lin, go);
     if (!est.ok || it == 2) break;
     b_lin = est.b_g;
-    w = PreintegrateFrameWindows(input, options.imu_noise, 0.0,
+    w = PreintegrateFrameWindows(input, options.model.imu_noise, 0.0,
                                  std::vector<std::array<double, 6>>(
                                      nf, {0, 0, 0, b_lin[0], b_lin[1], b_lin[2]}));
   }
@@ -137,7 +137,7 @@ std::vector<GyroCandidate> GyroBiasCandidates(const SolverInput& input, const So
   // truth, led the full solve to a rotation shape of 0.029 deg, beyond the
   // 0.02 deg that solver/scenarios asserts and the zero start meets, and td
   // 3.3 sigma off; not understood yet, see docs/solver.md).
-  const double big = 3.0 * options.gyro_bias_prior_sigma;
+  const double big = 3.0 * options.model.gyro_bias_prior_sigma;
   bool beyond = false;
   for (const GyroCandidate& c : out) beyond = beyond || c.b_g.cwiseAbs().maxCoeff() > big;
   if (beyond) {

@@ -208,11 +208,11 @@ int RefinePoints(const SolverInput& in, const std::vector<SE3d>& T_W_C,
 }
 
 int KeyframeStride(const SolveOptions& opt, const SolverInput& in) {
-  if (opt.keyframe_stride > 0) return opt.keyframe_stride;
-  if (int(in.frames.size()) <= opt.keyframe_auto_frames || in.track_ids.empty()) return 1;
+  if (opt.keyframes.stride > 0) return opt.keyframes.stride;
+  if (int(in.frames.size()) <= opt.keyframes.auto_frames || in.track_ids.empty()) return 1;
   std::vector<double> len(in.track_ids.size(), 0.0);
   for (const Observation& o : in.observations) len[o.landmark_index] += 1.0;
-  const double stride = std::round(MedianOf(len) / std::max(1.0, opt.keyframe_track_span));
+  const double stride = std::round(MedianOf(len) / std::max(1.0, opt.keyframes.track_span));
   return int(std::clamp(stride, 2.0, 16.0));
 }
 
@@ -227,8 +227,8 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
                     " frames");
   const SolverInput kin = SubsetFrames(in, kf);
   SolveOptions ko = opt;
-  ko.keyframe_stride = 1;
-  ko.init_gyro_check = false;  // keyframe windows: SolveOptions::init_gyro_check
+  ko.keyframes.stride = 1;
+  ko.init.gyro_check = false;  // keyframe windows: SolveOptions::Init::gyro_check
   // More keyframes than the IMU noise estimate can take (kMaxVceUnknowns):
   // the variance factors from a probe solve on a coarser keyframe set over
   // the whole shot, then the keyframe solve at that noise. (Without it a
@@ -236,7 +236,7 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
   // chi-square ~40 per window: issue 13, EuRoC V1_02 whole flight.)
   bool probed = false;
   VceUpdate probe;
-  if (opt.use_imu && opt.estimate_imu_noise && 15 * int(kf.size()) > kMaxVceUnknowns) {
+  if (opt.use_imu && opt.imu_noise_estimation.enabled && 15 * int(kf.size()) > kMaxVceUnknowns) {
     const int pstride = int(std::ceil(double(nf) / double(kMaxVceUnknowns / 15 - 20)));
     const SolverInput pin = SubsetFrames(in, SelectKeyframes(nf, pstride));
     SolveOptions po = ko;
@@ -252,8 +252,8 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
       probe.ok = true;
       probe.scale = {pr->imu_noise_scale_accel, pr->imu_noise_scale_gyro};
       probe.rel_sigma = {pr->imu_noise_scale_rel_sigma_accel, pr->imu_noise_scale_rel_sigma_gyro};
-      ko.imu_noise = ScaledImuNoise(opt.imu_noise, probe.scale);
-      ko.estimate_imu_noise = false;
+      ko.model.imu_noise = ScaledImuNoise(opt.model.imu_noise, probe.scale);
+      ko.imu_noise_estimation.enabled = false;
       Progress(opt, "long shot: IMU noise variance factors from the probe: " +
                         DescribeVceUpdate(probe));
     } else {
@@ -295,8 +295,8 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
   double sigma = kr->noise_px;
   // The densify at the keyframe solve's IMU noise (estimated or assumed).
   SolveOptions dopt = opt;
-  dopt.imu_noise =
-      ScaledImuNoise(opt.imu_noise, {res.imu_noise_scale_accel, res.imu_noise_scale_gyro});
+  dopt.model.imu_noise =
+      ScaledImuNoise(opt.model.imu_noise, {res.imu_noise_scale_accel, res.imu_noise_scale_gyro});
 
   // Every frame's state from the keyframes: keyframes copied; a frame in
   // between predicted by the IMU from the previous solved keyframe (biases
@@ -362,7 +362,7 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
     }
   }
   if (opt.use_imu) {
-    const FrameWindows win = PreintegrateFrameWindows(in, opt.imu_noise, s.td_s, s.bias);
+    const FrameWindows win = PreintegrateFrameWindows(in, opt.model.imu_noise, s.td_s, s.bias);
     for (int k = 1; k < nf; ++k) {
       const int a = prev_kf[k];
       if (a < 0 || kf[a] == k || prev_kf[k - 1] != a || !win.valid[k - 1]) continue;
@@ -382,7 +382,7 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
     res.frames[k].frame = in.frames[k].frame;
     if (!s.frame_valid[k]) {
       res.frames[k].note = "no solved keyframe";
-    } else if (nobs_frame[k] < opt.min_observations_per_frame && !linked[k]) {
+    } else if (nobs_frame[k] < opt.outliers.min_observations_per_frame && !linked[k]) {
       s.frame_valid[k] = false;
       res.frames[k].note = "too few observations and no inertial link";
     }
@@ -403,7 +403,7 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
     std::vector<Eigen::Vector2d> r;
     ComputeResiduals(in, s, &r, &use);  // the keyframe landmarks that project
   }
-  const int rounds = std::max(1, opt.densify_rounds);
+  const int rounds = std::max(1, opt.keyframes.densify_rounds);
   WindowRejection windows_off;  // the last round's
   for (int round = 0; round < rounds; ++round) {
     if (round > 0) RejectOutliers(in, s, opt, &use, &sigma);
@@ -443,7 +443,7 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
       if (!s.point_valid[in.observations[i].landmark_index]) candidate[i] = true;
     }
     const int npts = RefinePoints(in, camera_poses(), s.frame_valid, candidate, sigma,
-                                  opt.huber_sigmas, opt.num_threads, &s.points, &s.point_valid);
+                                  opt.ba.huber_sigmas, opt.num_threads, &s.points, &s.point_valid);
     Progress(opt, "densify " + std::to_string(round + 1) + ": " + std::to_string(npts) +
                       " landmarks from all frames");
   }

@@ -78,7 +78,7 @@ int RefinePoints(const SolverInput& in, const std::vector<SE3d>& T_W_C,
                  double huber_sigmas, int threads, std::vector<std::array<double, 3>>* points,
                  std::vector<bool>* valid);
 
-// The keyframe stride of a solve: options.keyframe_stride when > 0, else
+// The keyframe stride of a solve: options.keyframes.stride when > 0, else
 // automatic (SolveOptions::keyframe_stride): 1 for a shot of at most
 // keyframe_auto_frames frames, else the stride at which the median track spans
 // keyframe_track_span keyframes, within 2..16.

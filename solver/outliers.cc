@@ -45,8 +45,8 @@ void RejectOutliers(const SolverInput& in, const SolveState& s, const SolveOptio
     axis.push_back(std::abs(r[i].y()));
   }
   const double sigma_robust = 1.4826 * MedianOf(axis);
-  if (opt.noise_px <= 0 && sigma_robust > 0) *sigma = sigma_robust;
-  const double thr = opt.outlier_threshold * (sigma_robust > 0 ? sigma_robust : *sigma);
+  if (opt.model.noise_px <= 0 && sigma_robust > 0) *sigma = sigma_robust;
+  const double thr = opt.outliers.threshold * (sigma_robust > 0 ? sigma_robust : *sigma);
   int rejected = 0;
   for (size_t i = 0; i < no; ++i) {
     use[i] = ok[i] && r[i].norm() <= thr;
@@ -59,7 +59,7 @@ void RejectOutliers(const SolverInput& in, const SolveState& s, const SolveOptio
 
 ImuChi2 InertialChi2(const SolverInput& in, const SolveOptions& opt, const SolveState& s) {
   ImuChi2 c;
-  const FrameWindows win = PreintegrateFrameWindows(in, opt.imu_noise, s.td_s, WindowBiases(s));
+  const FrameWindows win = PreintegrateFrameWindows(in, opt.model.imu_noise, s.td_s, WindowBiases(s));
   for (const SolveWindow& w : SolveWindows(s, win)) {
     Eigen::Matrix<double, 9, 1> r;
     if (!WindowResidual(s, w, &r)) continue;
@@ -85,7 +85,7 @@ void ProgressInertialChi2(const SolverInput& in, const SolveOptions& opt, const 
 WindowRejection RejectImuWindows(const SolverInput& in, const SolveOptions& opt, SolveState* s) {
   WindowRejection out;
   const int nf = int(in.frames.size());
-  const FrameWindows win = PreintegrateFrameWindows(in, opt.imu_noise, s->td_s, WindowBiases(*s));
+  const FrameWindows win = PreintegrateFrameWindows(in, opt.model.imu_noise, s->td_s, WindowBiases(*s));
   std::vector<std::pair<SolveWindow, double>> chi;
   // Every covered window, the ones rejected so far included.
   for (SolveWindow& w : SolveWindows(*s, win, /*with_rejected=*/true)) {
@@ -144,7 +144,7 @@ std::vector<ImuWindowReport> ReportImuWindows(const SolverInput& in, const Solve
   std::vector<ImuWindowReport> out;
   const SolveState& s = res.state;
   const ImuNoiseParams noise =
-      ScaledImuNoise(opt.imu_noise, {res.imu_noise_scale_accel, res.imu_noise_scale_gyro});
+      ScaledImuNoise(opt.model.imu_noise, {res.imu_noise_scale_accel, res.imu_noise_scale_gyro});
   const FrameWindows win = PreintegrateFrameWindows(in, noise, s.td_s, WindowBiases(s));
   for (const SolveWindow& w : SolveWindows(s, win, /*with_rejected=*/true)) {
     ImuWindowReport e{in.frames[w.prev].frame, in.frames[w.k].frame, 0.0, false};

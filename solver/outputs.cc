@@ -65,11 +65,11 @@ Status WriteReportJson(const std::string& path, const SolverInput& in, const Sol
   j["format"] = "pupiltrack-solve-report/1";
   j["shot"] = in.shot_dir;
   j["options"] = {{"imu", opt.use_imu},
-                  {"pupil_shift", opt.pupil_shift},
-                  {"fixed_focus", opt.fixed_focus},
+                  {"pupil_shift", opt.input.pupil_shift},
+                  {"fixed_focus", opt.input.fixed_focus},
                   {"threads", opt.num_threads},
                   {"ceres_threads", opt.ceres_threads},
-                  {"noise_px_given", Num(opt.noise_px)}};
+                  {"noise_px_given", Num(opt.model.noise_px)}};
   int solved = 0;
   for (const auto& f : res.frames) solved += f.solved ? 1 : 0;
   j["frames"] = {{"total", int(res.frames.size())}, {"solved", solved}};

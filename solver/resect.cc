@@ -75,12 +75,12 @@ ResectOutcome ResectFrames(const SolverInput& in, const SolveOptions& opt,
     if (views[o.landmark_index] - 1 < kResectMinOtherViews) continue;
     by_frame[o.frame_index].push_back(i);
   }
-  const double sigma = opt.noise_px > 0 ? opt.noise_px : opt.initial_noise_px;
-  const double thr = opt.outlier_threshold * std::max(sigma, points_sigma_px);
+  const double sigma = opt.model.noise_px > 0 ? opt.model.noise_px : opt.model.initial_noise_px;
+  const double thr = opt.outliers.threshold * std::max(sigma, points_sigma_px);
   for (int k = 1; k < nf; ++k) {
     if (!needs[k] || !s.frame_valid[k]) continue;
     const std::vector<size_t>& obs = by_frame[k];
-    if (int(obs.size()) < opt.min_observations_per_frame) continue;
+    if (int(obs.size()) < opt.outliers.min_observations_per_frame) continue;
     ++out.frames_tried;
     const int before = CountInliers(in, s, k, obs, s.T_W_B[k], thr);
     std::array<double, 7> best = s.T_W_B[k];
@@ -89,7 +89,7 @@ ResectOutcome ResectFrames(const SolverInput& in, const SolveOptions& opt,
     if (s.frame_valid[k - 1]) starts.push_back(s.T_W_B[k - 1]);
     for (const auto& start : starts) {
       std::array<double, 7> T = FitPose(in, s, k, obs, start, sigma, kResectWideHuberPx);
-      T = FitPose(in, s, k, obs, T, sigma, opt.huber_sigmas * sigma);
+      T = FitPose(in, s, k, obs, T, sigma, opt.ba.huber_sigmas * sigma);
       bool finite = true;
       for (double x : T) finite = finite && std::isfinite(x);
       if (!finite) continue;

@@ -10,6 +10,9 @@
 
 namespace pt {
 
+// ~155 lines, one reader in order: shot.json, the frames (frames.csv and
+// the polls), the lens per frame, the inertial stream, the tracks and their
+// screening; each step names its file in its errors (solver/shot_input.h).
 Result<SolverInput> LoadSolverInput(const std::string& shot_dir,
                                     const SolverInputOptions& options) {
   SolverInput in;

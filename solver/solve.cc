@@ -15,6 +15,7 @@
 namespace pt {
 
 Result<SolveResult> SolveLoaded(const SolverInput& in, const SolveOptions& opt) {
+  if (std::string why; !opt.Check(&why)) return Result<SolveResult>::Fail("solve: " + why);
   const int stride = KeyframeStride(opt, in);
   auto res = stride > 1 ? SolveKeyframed(in, opt, stride) : SolveEveryFrame(in, opt);
   if (res.ok()) {
@@ -36,11 +37,7 @@ Result<SolveResult> SolveLoaded(const SolverInput& in, const SolveOptions& opt) 
 Result<SolveResult> SolveShot(const std::string& shot_dir, const SolveOptions& options,
                               SolverInput* input_out) {
   const auto t0 = SolveClock::now();
-  SolverInputOptions io;
-  io.lens.camera.pupil_shift = options.pupil_shift;
-  io.lens.fixed_focus = options.fixed_focus;
-  io.load_imu = options.use_imu;  // --no-imu: kdi.bin is not read at all
-  io.tracks_path = options.tracks_path;
+  const SolverInputOptions io = options.LoadOptions();
   Progress(options, "loading " + shot_dir);
   auto in = LoadSolverInput(shot_dir, io);
   if (!in.ok()) return Result<SolveResult>::Fail(in.error());

@@ -58,7 +58,7 @@ Result<SolveResult> SolveEveryFrame(const SolverInput& in, const SolveOptions& o
   res.frames.resize(nf);
   for (int k = 0; k < nf; ++k) {
     res.frames[k].frame = in.frames[k].frame;
-    if (nobs_frame[k] < opt.min_observations_per_frame && !linked[k]) {
+    if (nobs_frame[k] < opt.outliers.min_observations_per_frame && !linked[k]) {
       s.frame_valid[k] = false;
       res.frames[k].note = "too few observations and no inertial link";
     }
@@ -67,7 +67,7 @@ Result<SolveResult> SolveEveryFrame(const SolverInput& in, const SolveOptions& o
   // Frames the inertial chain does not reach from their predecessor (the
   // last frame; after a gap): resected on the init's points (solver/resect.h).
   if (opt.use_imu) {
-    const FrameWindows w = PreintegrateFrameWindows(in, opt.imu_noise, s.td_s, WindowBiases(s));
+    const FrameWindows w = PreintegrateFrameWindows(in, opt.model.imu_noise, s.td_s, WindowBiases(s));
     std::vector<bool> needs(nf, false);
     for (int k = 1; k < nf; ++k) needs[k] = !w.valid[k - 1];
     const ResectOutcome ro = ResectFrames(in, opt, needs, init.joint_sigma_px, &s);
@@ -85,7 +85,7 @@ Result<SolveResult> SolveEveryFrame(const SolverInput& in, const SolveOptions& o
   ComputeResiduals(in, s, &r, &ok);
   std::vector<bool> use = ok;
 
-  double sigma = opt.noise_px > 0 ? opt.noise_px : opt.initial_noise_px;
+  double sigma = opt.model.noise_px > 0 ? opt.model.noise_px : opt.model.initial_noise_px;
   // Stage 1: solve from the initialisation (the outlier rounds below rebuild
   // the problem, i.e. relinearise the preintegration at the new biases and td).
   t0 = SolveClock::now();
@@ -93,7 +93,7 @@ Result<SolveResult> SolveEveryFrame(const SolverInput& in, const SolveOptions& o
     // Robust on the inertial windows (SolveOptions::first_solve_imu_cauchy_chi2):
     // one window far off must not bend the whole first solve.
     SolveOptions first_opt = opt;
-    first_opt.imu_cauchy_chi2 = opt.first_solve_imu_cauchy_chi2;
+    first_opt.ba.imu_cauchy_chi2 = opt.ba.first_solve_imu_cauchy_chi2;
     const BaOutcome o = BundleAdjust(in, first_opt, sigma, use, BundleAdjustConfig{}, &s, &res.warnings);
     res.ceres_iterations += o.iterations;
     Progress(opt, "solve " + std::to_string(pass + 1) + ": " + o.message);
@@ -109,37 +109,37 @@ Result<SolveResult> SolveEveryFrame(const SolverInput& in, const SolveOptions& o
   // computes the covariance.
   t0 = SolveClock::now();
   BaOutcome last;
-  const int rounds = std::max(1, opt.outlier_rounds);
-  const bool vce = opt.use_imu && opt.estimate_imu_noise;
+  const int rounds = std::max(1, opt.outliers.rounds);
+  const bool vce = opt.use_imu && opt.imu_noise_estimation.enabled;
   WindowRejection windows_off;  // the last round's
   ImuNoiseScale scale;     // factors of the next solve
   VceUpdate est;           // the estimate from the last solve
   SolveOptions ropt = opt;  // opt with the scaled IMU noise
-  for (int round = 0; round < rounds + (vce ? std::max(0, opt.imu_noise_iterations) : 0); ++round) {
+  for (int round = 0; round < rounds + (vce ? std::max(0, opt.imu_noise_estimation.iterations) : 0); ++round) {
     if (round < rounds) {
       if (opt.use_imu) ProgressInertialChi2(in, ropt, s, "");
       RejectOutliers(in, s, opt, &use, &sigma);
       if (opt.use_imu) windows_off = ProgressWindowRejection(opt, RejectImuWindows(in, ropt, &s), "");
     } else if (!est.ok ||
-               (std::abs(est.scale.accel / scale.accel - 1.0) < opt.imu_noise_tolerance &&
-                std::abs(est.scale.gyro / scale.gyro - 1.0) < opt.imu_noise_tolerance)) {
+               (std::abs(est.scale.accel / scale.accel - 1.0) < opt.imu_noise_estimation.tolerance &&
+                std::abs(est.scale.gyro / scale.gyro - 1.0) < opt.imu_noise_estimation.tolerance)) {
       break;  // settled: the last solve's noise is the estimate
     }
     if (est.ok) scale = est.scale;
-    ropt.imu_noise = ScaledImuNoise(opt.imu_noise, scale);
+    ropt.model.imu_noise = ScaledImuNoise(opt.model.imu_noise, scale);
     // Estimated from the last outlier round on (the final inliers; each
     // estimate needs the whole marginal covariance).
     VceSums sums;
     const bool estimate = vce && round + 1 >= rounds;
     BundleAdjustConfig bc;
-    bc.covariance = round + 1 >= rounds && opt.compute_covariance;
+    bc.covariance = round + 1 >= rounds && opt.ba.compute_covariance;
     bc.vce = estimate ? &sums : nullptr;
     last = BundleAdjust(in, ropt, sigma, use, bc, &s, &res.warnings);
     res.ceres_iterations += last.iterations;
     Progress(opt, "re-solve " + std::to_string(round + 1) + ": " + last.message);
     if (!last.usable) return Result<SolveResult>::Fail("solve: Ceres failed: " + last.message);
     if (estimate && sums.blocks > 0) {
-      est = UpdateVarianceFactors(scale, sums, opt.imu_noise_scale_min, opt.imu_noise_scale_max);
+      est = UpdateVarianceFactors(scale, sums, opt.imu_noise_estimation.scale_min, opt.imu_noise_estimation.scale_max);
       Progress(opt, "IMU noise variance factors (solved with accel " + std::to_string(scale.accel) +
                         ", gyro " + std::to_string(scale.gyro) + "): " + DescribeVceUpdate(est));
     } else if (estimate) {

@@ -122,14 +122,19 @@ struct InitSolution {
   std::vector<bool> window_off;
 };
 
+// ~290 lines on purpose: stages A, B and C (vi_init.h) work on the one
+// solution (R, p, v, rho, g_G, b_a) in turn, each with its own Ceres problem
+// over the same arrays, and stage C's quality check restores stage B's
+// values; as functions they would pass the same ten references each. The
+// stages are marked by their comments.
 Status RunStages(const SolverInput& input, const SolveOptions& options, const Rays& rays,
                  const std::vector<bool>& has_point, const std::vector<int>& nobs_frame,
                  const FrameWindows& win, const GyroChain& chain, InitSolution* sol) {
   const bool imu = options.use_imu;
   const int nf = int(input.frames.size());
   const int nl = int(input.track_ids.size());
-  const double sigma = options.noise_px > 0 ? options.noise_px : options.initial_noise_px;
-  const double d0 = options.default_depth_m;
+  const double sigma = options.model.noise_px > 0 ? options.model.noise_px : options.model.initial_noise_px;
+  const double d0 = options.init.default_depth_m;
   InitReport* rep = &sol->rep;
   std::vector<Mat3>& R = sol->R;
   sol->p.assign(nf, Vec3::Zero());
@@ -244,7 +249,7 @@ Status RunStages(const SolverInput& input, const SolveOptions& options, const Ra
     if (in_b[0]) problem.SetParameterBlockConstant(pb[0].data());
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<VectorPrior<3>, 3, 3>(
                                  new VectorPrior<3>{Vec3::Constant(
-                                     1.0 / options.accel_bias_prior_sigma)}),
+                                     1.0 / options.model.accel_bias_prior_sigma)}),
                              nullptr, ba.data());
     if (ties > 0) {
       // Weak: the vision scale is set by the depth prior, s = 1 +- 3.
@@ -375,7 +380,7 @@ Status RunStages(const SolverInput& input, const SolveOptions& options, const Ra
         g_G.data());
     joint.AddResidualBlock(new ceres::AutoDiffCostFunction<VectorPrior<3>, 3, 3>(
                                new VectorPrior<3>{Vec3::Constant(
-                                   1.0 / options.accel_bias_prior_sigma)}),
+                                   1.0 / options.model.accel_bias_prior_sigma)}),
                            nullptr, ba.data());
     if (joint.HasParameterBlock(p[0].data())) joint.SetParameterBlockConstant(p[0].data());
     ceres::Solver::Options jo = SchurOptions(options, 30);
@@ -414,6 +419,10 @@ Status RunStages(const SolverInput& input, const SolveOptions& options, const Ra
 
 }  // namespace
 
+// ~195 lines: the gyro-bias candidates tried in turn (each a full pass of
+// RunStages, the first plausible kept), the kept pass's figures into the
+// report, then the points from their inverse depths and the state rotated
+// into W; one sequence over the same locals (vi_init.h, steps 1-5).
 Status InitializeStates(const SolverInput& input, const SolveOptions& options, SolveState* state,
                         InitReport* report) {
   const bool imu = options.use_imu;
@@ -423,7 +432,7 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
   const int nf = int(input.frames.size());
   const int nl = int(input.track_ids.size());
   if (nf < 2) return Status::Fail("initialisation: fewer than 2 frames");
-  const double sigma = options.noise_px > 0 ? options.noise_px : options.initial_noise_px;
+  const double sigma = options.model.noise_px > 0 ? options.model.noise_px : options.model.initial_noise_px;
   const Rays rays = BodyRays(input);
 
   std::vector<int> nobs_frame(nf, 0);
@@ -443,7 +452,7 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
   InitSolution sol;
   GyroChain chain;
   if (imu) {
-    const FrameWindows win0 = PreintegrateFrameWindows(input, options.imu_noise, 0.0);
+    const FrameWindows win0 = PreintegrateFrameWindows(input, options.model.imu_noise, 0.0);
     const GyroChain chain0 = ChainGyro(win0, nf);
     if (chain0.windows == 0) {
       return Status::Fail("initialisation: no frame-to-frame window is covered by the IMU samples");
@@ -457,11 +466,11 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
       FrameWindows w =
           c.b_g.isZero() && c.td_s == 0
               ? win0
-              : PreintegrateFrameWindows(input, options.imu_noise, c.td_s,
+              : PreintegrateFrameWindows(input, options.model.imu_noise, c.td_s,
                                          std::vector<std::array<double, 6>>(
                                              nf, {0, 0, 0, c.b_g[0], c.b_g[1], c.b_g[2]}));
       std::vector<std::string> flag_details;
-      const std::vector<int> flagged = options.init_gyro_check
+      const std::vector<int> flagged = options.init.gyro_check
                                            ? FlagGyroDisagreement(rel, &w, &flag_details)
                                            : std::vector<int>{};
       if (options.progress) {

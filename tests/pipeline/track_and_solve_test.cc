@@ -54,8 +54,8 @@ TrackAndSolveOptions Options(const std::string& out, std::vector<std::string>* l
 // Options of a job on the shot's generated tracks (no tracking), no covariance.
 TrackAndSolveOptions GivenTracksOptions(const std::string& out, std::vector<std::string>* lines) {
   TrackAndSolveOptions o = Options(out, lines);
-  o.solve.tracks_path = (Shot() / "given_tracks.csv").string();
-  o.solve.compute_covariance = false;
+  o.solve.input.tracks_path = (Shot() / "given_tracks.csv").string();
+  o.solve.ba.compute_covariance = false;
   return o;
 }
 
@@ -148,7 +148,7 @@ TEST(TrackAndSolve, GivenTracksAreSolvedOnceAndNotTracked) {
   EXPECT_FALSE(r->tracked);
   EXPECT_FALSE(r->tracking.has_value());
   EXPECT_FALSE(r->second_pass.has_value());
-  EXPECT_EQ(r->tracks_path, o.solve.tracks_path);
+  EXPECT_EQ(r->tracks_path, o.solve.input.tracks_path);
   EXPECT_TRUE(lines.empty()) << lines.front();
   EXPECT_FALSE(fs::exists(fs::path(o.out_dir) / "tracks.csv"));
   EXPECT_TRUE(fs::exists(fs::path(o.out_dir) / "nuke.chan"));
@@ -250,10 +250,10 @@ TEST(TrackAndSolve, InvalidOptionsFailBeforeAnyWork) {
 TEST(TrackAndSolve, AMissingTracksFileIsAnErrorNamingIt) {
   std::vector<std::string> lines;
   TrackAndSolveOptions o = Options("missing_tracks", &lines);
-  o.solve.tracks_path = (kScratch / "no_such_tracks.csv").string();
+  o.solve.input.tracks_path = (kScratch / "no_such_tracks.csv").string();
   auto r = TrackAndSolve(o);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().find(o.solve.tracks_path), std::string::npos) << r.error();
+  EXPECT_NE(r.error().find(o.solve.input.tracks_path), std::string::npos) << r.error();
   EXPECT_FALSE(fs::exists(fs::path(o.out_dir) / "camera.csv"));
 }
 

@@ -143,7 +143,7 @@ ShotRun SolveWithNoiseScale(double k, bool estimate = true) {
   if (!gs.ok()) throw std::runtime_error(gs.error());
   SolveOptions opt;
   opt.num_threads = 2;
-  opt.estimate_imu_noise = estimate;
+  opt.imu_noise_estimation.enabled = estimate;
   SolverInput input;
   auto r = SolveShot(dir + "/shot", opt, &input);
   if (!r.ok()) throw std::runtime_error(r.error());

@@ -74,9 +74,9 @@ const Solved& SolveScenario(const std::string& scenario, int frames, const std::
   so.frames = frames;
   SolveOptions opt;
   opt.num_threads = 2;
-  if (flag == "no-pupil-shift") opt.pupil_shift = false;
-  if (flag == "fixed-focus") opt.fixed_focus = true;
-  if (flag == "keyframes3") opt.keyframe_stride = 3;
+  if (flag == "no-pupil-shift") opt.input.pupil_shift = false;
+  if (flag == "fixed-focus") opt.input.fixed_focus = true;
+  if (flag == "keyframes3") opt.keyframes.stride = 3;
   if (flag == "no-imu") opt.use_imu = false;
   static_cast<SolvedSynth&>(*s) =
       SolveSynth(so, opt, ScratchDir(scenario + "_" + std::to_string(frames)) + "/shot",

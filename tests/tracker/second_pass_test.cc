@@ -79,7 +79,7 @@ std::map<long long, TrackObservation> FirstObservations(const std::vector<TrackO
 TrajectoryScore SolveAndScore(const Shot& s, const std::string& tracks, const std::string& out_dir,
                               SolveResult* res_out) {
   SolveOptions so;
-  so.tracks_path = tracks;
+  so.input.tracks_path = tracks;
   SolverInput in;
   auto res = SolveShot(s.dir, so, &in);
   EXPECT_TRUE(res.ok()) << res.error();
