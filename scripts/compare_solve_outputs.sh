@@ -16,13 +16,15 @@
 # Per shot, with and without --no-imu, --threads 1 (deterministic): every
 # file of the output folder (camera.csv, points.csv, nuke.chan, tracks.csv,
 # tracks_second_pass.csv, first_pass/...) must be identical, report.json
-# apart from "timings" and "shot" (the folder name), and stdout and the exit
+# apart from "timings" and "shot" (the folder name), opentrackio.jsonl apart
+# from the folder name in its notes, report.html apart from the folder name
+# and its timing rows, and stdout and the exit
 # code the same (output folder names substituted). stderr differences are
 # listed in parentheses (its timings vary). Exit code: 0 when every run is
 # identical, 1 otherwise.
 set -u
 if [ $# -lt 3 ]; then
-  sed -n '2,22p' "$0"
+  sed -n '2,24p' "$0"
   exit 1
 fi
 BEFORE=$(realpath "$1"); AFTER=$(realpath "$2"); W=$3; IMG=${4:-}
@@ -71,6 +73,13 @@ for j in (a, b):
 sys.exit(0 if a == b else 1)
 PY
         ;;
+      *opentrackio.jsonl)  # its notes name the output folder
+        diff -q <(sed "s/before_/X_/g" "$b/$f") <(sed "s/after_/X_/g" "$a/$f") > /dev/null \
+          || { echo "  $n: $f differs (folder names aside)"; ok=0; } ;;
+      *report.html)  # the folder names and the timing rows aside
+        diff -q <(sed "s/before_/X_/g" "$b/$f" | grep -v 'timings\|data-stage') \
+                <(sed "s/after_/X_/g" "$a/$f" | grep -v 'timings\|data-stage') > /dev/null \
+          || { echo "  $n: $f differs (folder names and timings aside)"; ok=0; } ;;
       *) cmp -s "$b/$f" "$a/$f" || { echo "  $n: $f differs"; ok=0; } ;;
     esac
   done
