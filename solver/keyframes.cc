@@ -15,7 +15,6 @@
 #include "solver/median.h"
 #include "solver/outliers.h"
 #include "solver/residuals.h"
-#include "solver/solve.h"
 #include "solver/triangulate.h"
 
 namespace pt {
@@ -217,26 +216,22 @@ int KeyframeStride(const SolveOptions& opt, const SolverInput& in) {
 }
 
 
-Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& opt, int stride) {
-  const auto t_all = SolveClock::now();
+namespace {
+
+// More keyframes than the IMU noise estimate can take (kMaxVceUnknowns):
+// the variance factors from a probe solve on a coarser keyframe set over
+// the whole shot, then the keyframe solve at that noise. (Without it a
+// real recording's keyframes were solved at the datasheet noise, IMU
+// chi-square ~40 per window: issue 13, EuRoC V1_02 whole flight.)
+// Returns whether the probe gave the factors (then in *probe, and *ko solves
+// the keyframes at that noise without estimating it).
+bool ProbeImuNoise(const SolverInput& in, const SolveOptions& opt, int num_keyframes,
+                   const CoreSolve& solve, SolveOptions* ko_out, VceUpdate* probe_out) {
   const int nf = int(in.frames.size());
-  const size_t no = in.observations.size();
-  const std::vector<int> kf = SelectKeyframes(nf, stride);
-  Progress(opt, "long shot: solving " + std::to_string(kf.size()) + " keyframes (every " +
-                    std::to_string(stride) + " frames), then all " + std::to_string(nf) +
-                    " frames");
-  const SolverInput kin = SubsetFrames(in, kf);
-  SolveOptions ko = opt;
-  ko.keyframes.stride = 1;
-  ko.init.gyro_check = false;  // keyframe windows: SolveOptions::Init::gyro_check
-  // More keyframes than the IMU noise estimate can take (kMaxVceUnknowns):
-  // the variance factors from a probe solve on a coarser keyframe set over
-  // the whole shot, then the keyframe solve at that noise. (Without it a
-  // real recording's keyframes were solved at the datasheet noise, IMU
-  // chi-square ~40 per window: issue 13, EuRoC V1_02 whole flight.)
+  SolveOptions& ko = *ko_out;
+  VceUpdate& probe = *probe_out;
   bool probed = false;
-  VceUpdate probe;
-  if (opt.use_imu && opt.imu_noise_estimation.enabled && 15 * int(kf.size()) > kMaxVceUnknowns) {
+  if (opt.use_imu && opt.imu_noise_estimation.enabled && 15 * num_keyframes > kMaxVceUnknowns) {
     const int pstride = int(std::ceil(double(nf) / double(kMaxVceUnknowns / 15 - 20)));
     const SolverInput pin = SubsetFrames(in, SelectKeyframes(nf, pstride));
     SolveOptions po = ko;
@@ -246,7 +241,7 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
     Progress(opt, "long shot: IMU noise from a probe solve on " +
                       std::to_string(pin.frames.size()) + " keyframes (every " +
                       std::to_string(pstride) + " frames)");
-    auto pr = SolveLoaded(pin, po);
+    auto pr = solve(pin, po);
     if (pr.ok() && pr->imu_noise_estimated) {
       probed = true;
       probe.ok = true;
@@ -262,10 +257,15 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
                         "): the keyframes are solved at the assumed noise");
     }
   }
-  if (opt.progress) ko.progress = [&opt](const std::string& m) { opt.progress("keyframes: " + m); };
-  auto kr = SolveLoaded(kin, ko);
-  if (!kr.ok()) return Result<SolveResult>::Fail(kr.error());
+  return probed;
+}
 
+// The long shot's result from its keyframe solve kr: warnings, timings
+// (but the total), the uncertainty, the Ceres figures, the keyframe stride
+// and count, the IMU noise factors (the probe's when probed).
+SolveResult KeyframeResult(const SolverInput& in, const SolveResult& kr_value, int stride,
+                           int num_keyframes, bool probed, const VceUpdate& probe) {
+  const SolveResult* kr = &kr_value;
   SolveResult res;
   for (const auto& w : in.warnings) res.warnings.push_back(w);
   for (const auto& w : kr->warnings) res.warnings.push_back("keyframes: " + w);
@@ -276,7 +276,7 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
   res.ceres_iterations = kr->ceres_iterations;
   res.final_cost = kr->final_cost;
   res.keyframe_stride = stride;
-  res.keyframes = int(kf.size());
+  res.keyframes = num_keyframes;
   res.imu_noise_estimated = kr->imu_noise_estimated;
   res.imu_noise_scale_accel = kr->imu_noise_scale_accel;
   res.imu_noise_scale_gyro = kr->imu_noise_scale_gyro;
@@ -292,19 +292,18 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
     res.imu_noise_scale_rel_sigma_accel = probe.rel_sigma.accel;
     res.imu_noise_scale_rel_sigma_gyro = probe.rel_sigma.gyro;
   }
-  double sigma = kr->noise_px;
-  // The densify at the keyframe solve's IMU noise (estimated or assumed).
-  SolveOptions dopt = opt;
-  dopt.model.imu_noise =
-      ScaledImuNoise(opt.model.imu_noise, {res.imu_noise_scale_accel, res.imu_noise_scale_gyro});
+  return res;
+}
 
-  // Every frame's state from the keyframes: keyframes copied; a frame in
-  // between predicted by the IMU from the previous solved keyframe (biases
-  // interpolated between the two keyframes), or a copy of the nearest solved
-  // keyframe's pose when there is no inertial link.
-  const auto t0 = SolveClock::now();
-  SolveState& s = res.state;
-  const SolveState& ks = kr->state;
+// Every frame's state from the keyframes' (ks, the solve of the sub-shot kin
+// of frames kf): keyframes copied; a frame in between predicted by the IMU
+// from the previous solved keyframe (biases interpolated between the two
+// keyframes), or a copy of the nearest solved keyframe's pose when there is
+// no inertial link; the keyframe windows left out span their frame windows.
+void StateFromKeyframes(const SolverInput& in, const SolverInput& kin, const std::vector<int>& kf,
+                        const SolveState& ks, const SolveOptions& opt, SolveState* s_out) {
+  const int nf = int(in.frames.size());
+  SolveState& s = *s_out;
   s.td_s = ks.td_s;
   s.points = ks.points;
   s.point_valid = ks.point_valid;
@@ -374,6 +373,42 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
       for (int i = 0; i < 3; ++i) s.v_W[k][i] = v[i];
     }
   }
+}
+
+}  // namespace
+
+Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& opt, int stride,
+                                   const CoreSolve& solve) {
+  const auto t_all = SolveClock::now();
+  const int nf = int(in.frames.size());
+  const size_t no = in.observations.size();
+  const std::vector<int> kf = SelectKeyframes(nf, stride);
+  Progress(opt, "long shot: solving " + std::to_string(kf.size()) + " keyframes (every " +
+                    std::to_string(stride) + " frames), then all " + std::to_string(nf) +
+                    " frames");
+  const SolverInput kin = SubsetFrames(in, kf);
+  SolveOptions ko = opt;
+  ko.keyframes.stride = 1;
+  ko.init.gyro_check = false;  // keyframe windows: SolveOptions::Init::gyro_check
+  // The IMU noise from a probe solve when the keyframes are too many for
+  // its estimate (ProbeImuNoise).
+  VceUpdate probe;
+  const bool probed = ProbeImuNoise(in, opt, int(kf.size()), solve, &ko, &probe);
+  if (opt.progress) ko.progress = [&opt](const std::string& m) { opt.progress("keyframes: " + m); };
+  auto kr = solve(kin, ko);
+  if (!kr.ok()) return Result<SolveResult>::Fail(kr.error());
+
+  SolveResult res = KeyframeResult(in, kr.value(), stride, int(kf.size()), probed, probe);
+  double sigma = kr->noise_px;
+  // The densify at the keyframe solve's IMU noise (estimated or assumed).
+  SolveOptions dopt = opt;
+  dopt.model.imu_noise =
+      ScaledImuNoise(opt.model.imu_noise, {res.imu_noise_scale_accel, res.imu_noise_scale_gyro});
+
+  // Every frame's state from the keyframes (StateFromKeyframes).
+  const auto t0 = SolveClock::now();
+  SolveState& s = res.state;
+  StateFromKeyframes(in, kin, kf, kr->state, opt, &s);
   const std::vector<bool> linked = ImuLinked(in, opt);
   std::vector<int> nobs_frame(nf, 0);
   for (const auto& o : in.observations) ++nobs_frame[o.frame_index];

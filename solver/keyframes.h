@@ -23,6 +23,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <vector>
 
 #include "imu/preintegration.h"
@@ -84,10 +85,15 @@ int RefinePoints(const SolverInput& in, const std::vector<SE3d>& T_W_C,
 // keyframe_track_span keyframes, within 2..16.
 int KeyframeStride(const SolveOptions& opt, const SolverInput& in);
 
-// The keyframed solve at `stride` (> 1): the whole solve (SolveLoaded) on the
+// The whole solve of a (sub-)shot, assessed: SolveLoaded (solver/solve.h),
+// handed in by it so that this file does not call back into solve.cc.
+using CoreSolve = std::function<Result<SolveResult>(const SolverInput&, const SolveOptions&)>;
+
+// The keyframed solve at `stride` (> 1): the whole solve (`solve`) on the
 // keyframe sub-shot, after an IMU noise probe on a coarser set when the
 // keyframes are too many for the noise estimate (kMaxVceUnknowns), then the
 // densify above. The result is not assessed (SolveLoaded does it).
-Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& opt, int stride);
+Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& opt, int stride,
+                                   const CoreSolve& solve);
 
 }  // namespace pt

@@ -17,7 +17,7 @@ namespace pt {
 Result<SolveResult> SolveLoaded(const SolverInput& in, const SolveOptions& opt) {
   if (std::string why; !opt.Check(&why)) return Result<SolveResult>::Fail("solve: " + why);
   const int stride = KeyframeStride(opt, in);
-  auto res = stride > 1 ? SolveKeyframed(in, opt, stride) : SolveEveryFrame(in, opt);
+  auto res = stride > 1 ? SolveKeyframed(in, opt, stride, SolveLoaded) : SolveEveryFrame(in, opt);
   if (res.ok()) {
     if (opt.use_imu) res->imu_windows = ReportImuWindows(in, opt, res.value());
     res->verdict = AssessSolve(in, res.value(), opt.use_imu);

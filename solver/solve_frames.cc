@@ -14,6 +14,24 @@
 
 namespace pt {
 
+namespace {
+
+// The progress line of the initialisation's figures.
+void ProgressInit(const SolveOptions& opt, const InitReport& init) {
+  std::ostringstream m;
+  m << "init: vision ray sigma " << init.vision_sigma_px << " px (robust)";
+  if (opt.use_imu) {
+    m << ", joint " << init.joint_sigma_px << " px; " << init.imu_windows << " IMU windows ("
+      << init.uncovered_windows << " not covered), scale " << init.scale << ", |g| "
+      << init.gravity_norm << ", b_a " << init.accel_bias.transpose() << " m/s^2";
+  }
+  m << ", median depth " << init.median_depth_m << " m, median parallax " << init.parallax_deg
+    << " deg";
+  Progress(opt, m.str());
+}
+
+}  // namespace
+
 Result<SolveResult> SolveEveryFrame(const SolverInput& in, const SolveOptions& opt) {
   SolveResult res;
   const auto t_all = SolveClock::now();
@@ -34,18 +52,7 @@ Result<SolveResult> SolveEveryFrame(const SolverInput& in, const SolveOptions& o
   if (!st.ok()) return Result<SolveResult>::Fail(st.error());
   for (const auto& w : init.warnings) res.warnings.push_back(w);
   res.timings.push_back({"init", SecondsSince(t0)});
-  {
-    std::ostringstream m;
-    m << "init: vision ray sigma " << init.vision_sigma_px << " px (robust)";
-    if (opt.use_imu) {
-      m << ", joint " << init.joint_sigma_px << " px; " << init.imu_windows << " IMU windows ("
-        << init.uncovered_windows << " not covered), scale " << init.scale << ", |g| "
-        << init.gravity_norm << ", b_a " << init.accel_bias.transpose() << " m/s^2";
-    }
-    m << ", median depth " << init.median_depth_m << " m, median parallax " << init.parallax_deg
-      << " deg";
-    Progress(opt, m.str());
-  }
+  ProgressInit(opt, init);
   if (init.parallax_deg < 0.5) {
     res.warnings.push_back("little parallax (median " + std::to_string(init.parallax_deg) +
                            " deg): depths and translation are weakly observed");

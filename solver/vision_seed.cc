@@ -186,34 +186,11 @@ bool VisionSeed::RelativePose(const Pair& pr, const Mat3& R_guess, Mat3* R_ab, V
   bool found = false;
   for (const Mat3& R0 : R_starts) {
     std::vector<Vec3> t_starts = {Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ()};
-    {
-      Mat3 M = Mat3::Zero();
-      for (size_t m = 0; m < n; ++m) {
-        const Vec3 q = da[m].cross(R0 * db[m]);
-        if (q.norm() > 1e-12) M += q.normalized() * q.normalized().transpose();
-      }
-      Eigen::SelfAdjointEigenSolver<Mat3> es(M);
-      t_starts.push_back(es.eigenvectors().col(0));
-    }
+    t_starts.push_back(LinearBaseline(R0, da, db));
     for (const Vec3& t0 : t_starts) {
       Vec3 phi = Vec3::Zero(), t = t0.normalized();
-      ceres::Problem::Options popt;
-      popt.loss_function_ownership = ceres::TAKE_OWNERSHIP;
-      ceres::Problem problem(popt);
-      for (size_t m = 0; m < n; ++m) {
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<EpipolarCost, 1, 3, 3>(
-                                     new EpipolarCost{R0, da[m], db[m], w[m]}),
-                                 new ceres::HuberLoss(3.0), phi.data(), t.data());
-      }
-      problem.SetManifold(t.data(), new ceres::SphereManifold<3>);
-      ceres::Solver::Options so;
-      so.linear_solver_type = ceres::DENSE_QR;
-      so.max_num_iterations = 50;
-      so.logging_type = ceres::SILENT;
-      so.num_threads = 1;
-      ceres::Solver::Summary summary;
-      ceres::Solve(so, &problem, &summary);
-      LogCeresSummary("init: seed relative pose", summary);
+      const ceres::Solver::Summary summary =
+          RefineEpipolarPose(R0, da, db, w, 50, "init: seed relative pose", &phi, &t);
       if (!summary.IsSolutionUsable()) continue;
       const Mat3 R = R0 * SO3d::exp(phi).matrix();
       for (double sign : {1.0, -1.0}) {

@@ -88,30 +88,9 @@ std::vector<RelativeRotation> VisualRelativeRotations(const SolverInput& in, con
     if (parallax < min_parallax_rad) {
       rr.R_ab = Rw;
     } else {
-      Mat3 M = Mat3::Zero();
-      for (size_t m = 0; m < n; ++m) {
-        const Vec3 q = da[m].cross(R0 * db[m]);
-        if (q.norm() > 1e-12) M += q.normalized() * q.normalized().transpose();
-      }
-      Eigen::SelfAdjointEigenSolver<Mat3> es(M);
-      Vec3 phi = Vec3::Zero(), t = es.eigenvectors().col(0).normalized();
-      ceres::Problem::Options popt;
-      popt.loss_function_ownership = ceres::TAKE_OWNERSHIP;
-      ceres::Problem problem(popt);
-      for (size_t m = 0; m < n; ++m) {
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<EpipolarCost, 1, 3, 3>(
-                                     new EpipolarCost{R0, da[m], db[m], 1.0 / sigma_ang}),
-                                 new ceres::HuberLoss(3.0), phi.data(), t.data());
-      }
-      problem.SetManifold(t.data(), new ceres::SphereManifold<3>);
-      ceres::Solver::Options so;
-      so.linear_solver_type = ceres::DENSE_QR;
-      so.max_num_iterations = 30;
-      so.logging_type = ceres::SILENT;
-      so.num_threads = 1;
-      ceres::Solver::Summary summary;
-      ceres::Solve(so, &problem, &summary);
-      LogCeresSummary("init: pair rotation", summary);
+      Vec3 phi = Vec3::Zero(), t = LinearBaseline(R0, da, db).normalized();
+      const ceres::Solver::Summary summary = RefineEpipolarPose(
+          R0, da, db, std::vector<double>(n, 1.0 / sigma_ang), 30, "init: pair rotation", &phi, &t);
       if (!summary.IsSolutionUsable() || phi.norm() > 5.0 * M_PI / 180.0) continue;
       rr.R_ab = R0 * SO3d::exp(phi).matrix();
       rr.sigma_rad *= 3.0;
