@@ -28,7 +28,9 @@ void ReportedUncertainty(ceres::Problem& problem, const MarginalCovarianceResult
   auto cov = [&](const double* a, int ia, const double* b, int ib) {
     return mc.cov(mc.offset.at(a) + ia, mc.woffset.at(b) + ib);
   };
-  auto undetermined = [&](const double* b, int i) { return bool(mc.undetermined[mc.woffset.at(b) + i]); };
+  auto undetermined = [&](const double* b, int i) {
+    return bool(mc.undetermined[mc.woffset.at(b) + i]);
+  };
   const double* bias = s->bias[fb].data();
   // [td; b_a; b_g]
   std::vector<std::pair<const double*, int>> cols = {{td, 0}};
@@ -40,9 +42,10 @@ void ReportedUncertainty(ceres::Problem& problem, const MarginalCovarianceResult
   }
   out->td_bias_cov = 0.5 * (out->td_bias_cov + out->td_bias_cov.transpose()).eval();
   out->td_sigma_s = std::sqrt(std::max(0.0, out->td_bias_cov(0, 0)));
-  for (int i = 0; i < 6; ++i) out->bias_sigma[i] = std::sqrt(std::max(0.0, out->td_bias_cov(1 + i, 1 + i)));
-  static const char* kNames[7] = {"td_s",         "accel_bias_x", "accel_bias_y", "accel_bias_z",
-                                  "gyro_bias_x",  "gyro_bias_y",  "gyro_bias_z"};
+  for (int i = 0; i < 6; ++i)
+    out->bias_sigma[i] = std::sqrt(std::max(0.0, out->td_bias_cov(1 + i, 1 + i)));
+  static const char* kNames[7] = {"td_s",        "accel_bias_x", "accel_bias_y", "accel_bias_z",
+                                  "gyro_bias_x", "gyro_bias_y",  "gyro_bias_z"};
   Eigen::VectorXd prior(7);
   prior << opt.model.td_prior_sigma_s, Eigen::Vector3d::Constant(opt.model.accel_bias_prior_sigma),
       Eigen::Vector3d::Constant(opt.model.gyro_bias_prior_sigma);
@@ -50,7 +53,8 @@ void ReportedUncertainty(ceres::Problem& problem, const MarginalCovarianceResult
   for (int a = 0; a < 7; ++a) {
     const bool u = undetermined(cols[a].first, cols[a].second);
     any_undetermined = any_undetermined || u;
-    out->determination.push_back(DetermineParameter(kNames[a], out->td_bias_cov(a, a), prior[a], u));
+    out->determination.push_back(
+        DetermineParameter(kNames[a], out->td_bias_cov(a, a), prior[a], u));
   }
   if (!any_undetermined) {
     out->weak_directions = WeakDirections({kNames, kNames + 7}, prior, out->td_bias_cov);
@@ -92,8 +96,14 @@ class BundleAdjuster {
   BundleAdjuster(const SolverInput& in, const SolveOptions& opt, double sigma_px,
                  const std::vector<bool>& use, const BundleAdjustConfig& config, SolveState* s,
                  std::vector<std::string>* warnings)
-      : in_(in), opt_(opt), sigma_px_(sigma_px), use_(use), config_(config), s_(s),
-        warnings_(warnings), problem_(ProblemOptions()) {}
+      : in_(in),
+        opt_(opt),
+        sigma_px_(sigma_px),
+        use_(use),
+        config_(config),
+        s_(s),
+        warnings_(warnings),
+        problem_(ProblemOptions()) {}
 
   BaOutcome Run();
 
@@ -147,13 +157,14 @@ class BundleAdjuster {
 
 void BundleAdjuster::PreintegrateWindows() {
   td_lin_ = s_->td_s;
-  if (opt_.use_imu) win_ = PreintegrateFrameWindows(in_, opt_.model.imu_noise, td_lin_, WindowBiases(*s_));
+  if (opt_.use_imu)
+    win_ = PreintegrateFrameWindows(in_, opt_.model.imu_noise, td_lin_, WindowBiases(*s_));
   if (opt_.use_imu && config_.vce) {
     *config_.vce = VceSums{};
-    win_a_ = SolveWindows(
-        *s_, PreintegrateFrameWindows(in_, AccelOnlyNoise(opt_.model.imu_noise), td_lin_, WindowBiases(*s_)));
-    win_g_ = SolveWindows(
-        *s_, PreintegrateFrameWindows(in_, GyroOnlyNoise(opt_.model.imu_noise), td_lin_, WindowBiases(*s_)));
+    win_a_ = SolveWindows(*s_, PreintegrateFrameWindows(in_, AccelOnlyNoise(opt_.model.imu_noise),
+                                                        td_lin_, WindowBiases(*s_)));
+    win_g_ = SolveWindows(*s_, PreintegrateFrameWindows(in_, GyroOnlyNoise(opt_.model.imu_noise),
+                                                        td_lin_, WindowBiases(*s_)));
   }
 }
 
@@ -230,18 +241,19 @@ void BundleAdjuster::AddInertial() {
       AddPose(w.prev);
       AddPose(w.k);
       ceres::LossFunction* imu_loss =
-          opt_.ba.imu_cauchy_chi2 > 0 ? new ceres::CauchyLoss(std::sqrt(opt_.ba.imu_cauchy_chi2)) : nullptr;
-      const auto id_imu = problem_.AddResidualBlock(
-          imu_cost, imu_loss, s->T_W_B[w.prev].data(), s->v_W[w.prev].data(),
-          s->bias[w.prev].data(), s->T_W_B[w.k].data(), s->v_W[w.k].data(), td);
-      const auto id_rw = problem_.AddResidualBlock(rw_cost, nullptr, s->bias[w.prev].data(),
-                                                   s->bias[w.k].data());
+          opt_.ba.imu_cauchy_chi2 > 0 ? new ceres::CauchyLoss(std::sqrt(opt_.ba.imu_cauchy_chi2))
+                                      : nullptr;
+      const auto id_imu = problem_.AddResidualBlock(imu_cost, imu_loss, s->T_W_B[w.prev].data(),
+                                                    s->v_W[w.prev].data(), s->bias[w.prev].data(),
+                                                    s->T_W_B[w.k].data(), s->v_W[w.k].data(), td);
+      const auto id_rw =
+          problem_.AddResidualBlock(rw_cost, nullptr, s->bias[w.prev].data(), s->bias[w.k].data());
       any_imu_ = true;
       if (config_.vce && wi < win_a_.size() && wi < win_g_.size() && win_a_[wi].k == w.k &&
           win_g_[wi].k == w.k) {
         vce_blocks_.push_back({id_imu, w.pim.cov, win_a_[wi].pim.cov, win_g_[wi].pim.cov});
-        vce_blocks_.push_back({id_rw, w.pim.bias_rw_cov, win_a_[wi].pim.bias_rw_cov,
-                               win_g_[wi].pim.bias_rw_cov});
+        vce_blocks_.push_back(
+            {id_rw, w.pim.bias_rw_cov, win_a_[wi].pim.bias_rw_cov, win_g_[wi].pim.bias_rw_cov});
       }
     }
   }
@@ -390,8 +402,9 @@ void BundleAdjuster::Covariance(BaOutcome* out_ptr) {
   const bool any_undetermined =
       std::find(mc.undetermined.begin(), mc.undetermined.end(), true) != mc.undetermined.end();
   if (vce_here && mc.ok && any_undetermined) {
-    warnings_->push_back("IMU noise estimation skipped: the information has undetermined "
-                         "directions");
+    warnings_->push_back(
+        "IMU noise estimation skipped: the information has undetermined "
+        "directions");
   } else if (vce_here && mc.ok) {
     try {
       *vce = AccumulateVarianceComponents(&problem_, others, mc.offset, mc.cov, vce_blocks_);

@@ -94,7 +94,8 @@ void FinalizeResult(const SolverInput& in, const SolveOptions& opt, const std::v
     }
   }
   res.landmarks = int(std::count(s.point_valid.begin(), s.point_valid.end(), true));
-  if (res.observations > 0 && res.inliers < opt.outliers.degraded_inlier_fraction * res.observations) {
+  if (res.observations > 0 &&
+      res.inliers < opt.outliers.degraded_inlier_fraction * res.observations) {
     res.warnings.push_back("solve degraded: only " +
                            std::to_string(100.0 * res.inliers / res.observations) +
                            " % of the observations are inliers (the solution disagrees with "

@@ -1,9 +1,8 @@
 #include "solver/frame_windows.h"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
-
-#include <Eigen/Cholesky>
 
 #include "core/frames.h"
 #include "lie/se3.h"
@@ -123,11 +122,10 @@ bool WindowResidual(const SolveState& s, const SolveWindow& w, Eigen::Matrix<dou
   const SE3d Ti = SE3d::FromData(s.T_W_B[w.prev].data());
   const SE3d Tj = SE3d::FromData(s.T_W_B[w.k].data());
   const auto& b = s.bias[w.prev];
-  return PreintegrationResidual<double>(w.pim, GravityW(), Ti.so3(), Ti.translation(),
-                                        Eigen::Vector3d(s.v_W[w.prev].data()), Tj.so3(),
-                                        Tj.translation(), Eigen::Vector3d(s.v_W[w.k].data()),
-                                        Eigen::Vector3d(b[0], b[1], b[2]),
-                                        Eigen::Vector3d(b[3], b[4], b[5]), 0.0, r);
+  return PreintegrationResidual<double>(
+      w.pim, GravityW(), Ti.so3(), Ti.translation(), Eigen::Vector3d(s.v_W[w.prev].data()),
+      Tj.so3(), Tj.translation(), Eigen::Vector3d(s.v_W[w.k].data()),
+      Eigen::Vector3d(b[0], b[1], b[2]), Eigen::Vector3d(b[3], b[4], b[5]), 0.0, r);
 }
 
 bool WindowChi2(const SolveState& s, const SolveWindow& w, double* chi2) {

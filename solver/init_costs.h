@@ -11,6 +11,7 @@
 #include "ceres/ceres.h"
 #include "core/frames.h"
 #include "imu/preintegration.h"
+#include "imu/preintegration_factor.h"
 #include "lie/so3.h"
 #include "solver/residuals.h"
 
@@ -28,8 +29,9 @@ namespace pt {
 // onto the cameras. Returns false when m vanishes.
 template <typename T>
 bool RayAngleResidual(const Eigen::Matrix<T, 3, 3>& R_f, const Eigen::Matrix<T, 3, 3>& R_k,
-                      const Eigen::Vector3d& d_Bf, const Eigen::Vector3d& o_Bf, const Eigen::Vector3d& d_Bk, const Eigen::Vector3d& o_Bk,
-                      const T& rho, const T* p_f, const T* p_k, double weight, T* r) {
+                      const Eigen::Vector3d& d_Bf, const Eigen::Vector3d& o_Bf,
+                      const Eigen::Vector3d& d_Bk, const Eigen::Vector3d& o_Bk, const T& rho,
+                      const T* p_f, const T* p_k, double weight, T* r) {
   using V = Eigen::Matrix<T, 3, 1>;
   const V d_f = R_f * d_Bf.cast<T>();
   const V d_k = R_k * d_Bk.cast<T>();
@@ -54,8 +56,8 @@ struct InitRayCost {
   Eigen::Matrix3d R_f, R_k;
   template <typename T>
   bool operator()(const T* rho, const T* p_f, const T* p_k, T* r) const {
-    return RayAngleResidual<T>(R_f.cast<T>(), R_k.cast<T>(), g.d_Bf, g.o_Bf, g.d_Bk, g.o_Bk,
-                               rho[0], p_f, p_k, g.weight, r);
+    return RayAngleResidual<T>(R_f.cast<T>(), R_k.cast<T>(), g.d_Bf, g.o_Bf, g.d_Bk, g.o_Bk, rho[0],
+                               p_f, p_k, g.weight, r);
   }
 };
 
@@ -120,8 +122,8 @@ struct InitImuCost {
 // the window's (v, p) covariance; nullptr when that covariance cannot be
 // inverted (the window is then left out). Blocks: p_k, v_k, p_k+1, v_k+1, g, b_a.
 inline ceres::CostFunction* MakeInitImuCost(const Eigen::Matrix3d& R, const PreintegratedImu& m) {
-  auto* c = new InitImuCost{R, m.dv, m.dp, m.dv_dba, m.dp_dba, m.dt_s,
-                            Eigen::Matrix<double, 6, 6>::Identity()};
+  auto* c = new InitImuCost{
+      R, m.dv, m.dp, m.dv_dba, m.dp_dba, m.dt_s, Eigen::Matrix<double, 6, 6>::Identity()};
   try {
     c->sqrt_info = SqrtInformation<6>(Eigen::Matrix<double, 6, 6>(m.cov.block<6, 6>(3, 3)));
   } catch (const std::exception&) {

@@ -14,8 +14,7 @@ namespace pt {
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 
-GyroChain ChainGyro(const FrameWindows& win, int nf,
-                    const std::vector<RelativeRotation>* bridge) {
+GyroChain ChainGyro(const FrameWindows& win, int nf, const std::vector<RelativeRotation>* bridge) {
   GyroChain c;
   c.R.assign(nf, Mat3::Identity());
   Mat3 last_step = Mat3::Identity();
@@ -76,7 +75,8 @@ std::vector<GyroCandidate> GyroBiasCandidates(const SolverInput& input, const So
                                               const GyroChain& chain0, InitReport* report,
                                               std::vector<RelativeRotation>* rel_out) {
   const int nf = int(input.frames.size());
-  const double sigma = options.model.noise_px > 0 ? options.model.noise_px : options.model.initial_noise_px;
+  const double sigma =
+      options.model.noise_px > 0 ? options.model.noise_px : options.model.initial_noise_px;
   double f_px = 0;
   for (int k = 0; k < nf; ++k) f_px += input.cameras[k].f_px();
   f_px /= std::max(1, nf);
@@ -106,18 +106,18 @@ std::vector<GyroCandidate> GyroBiasCandidates(const SolverInput& input, const So
   go.td_prior_sigma_s = options.model.td_prior_sigma_s;
   FrameWindows w = win0;
   if (!b_lin.isZero()) {
-    w = PreintegrateFrameWindows(input, options.model.imu_noise, 0.0,
-                                 std::vector<std::array<double, 6>>(
-                                     nf, {0, 0, 0, b_lin[0], b_lin[1], b_lin[2]}));
+    w = PreintegrateFrameWindows(
+        input, options.model.imu_noise, 0.0,
+        std::vector<std::array<double, 6>>(nf, {0, 0, 0, b_lin[0], b_lin[1], b_lin[2]}));
   }
   GyroBiasEstimate est;
   for (int it = 0; it < 3; ++it) {
     est = EstimateGyroBias(w.pim, w.valid, rel, b_lin, go);
     if (!est.ok || it == 2) break;
     b_lin = est.b_g;
-    w = PreintegrateFrameWindows(input, options.model.imu_noise, 0.0,
-                                 std::vector<std::array<double, 6>>(
-                                     nf, {0, 0, 0, b_lin[0], b_lin[1], b_lin[2]}));
+    w = PreintegrateFrameWindows(
+        input, options.model.imu_noise, 0.0,
+        std::vector<std::array<double, 6>>(nf, {0, 0, 0, b_lin[0], b_lin[1], b_lin[2]}));
   }
   if (est.ok) {
     report->gyro_bias_vision = est.b_g;
@@ -151,8 +151,8 @@ std::vector<GyroCandidate> GyroBiasCandidates(const SolverInput& input, const So
 bool PlausibleAlignment(const InitReport& rep, const Vec3& ba, double sigma, std::string* why,
                         double* score) {
   const double dg = std::abs(rep.gravity_norm - kGravity);
-  const double rms = rep.joint_rejected || rep.joint_sigma_px <= 0 ? rep.vision_sigma_px
-                                                                    : rep.joint_sigma_px;
+  const double rms =
+      rep.joint_rejected || rep.joint_sigma_px <= 0 ? rep.vision_sigma_px : rep.joint_sigma_px;
   *score = dg / 1.0 + ba.norm() / 0.5 + rms / (4.0 * sigma);
   std::ostringstream m;
   if (!(dg <= 1.0)) m << "|g| off by " << dg << " m/s^2; ";

@@ -65,8 +65,7 @@ std::vector<std::pair<int, int>> CommonObservations(const SolverInput& in,
 }
 
 Eigen::Matrix3d WahbaRotation(const std::vector<Eigen::Vector3d>& a,
-                              const std::vector<Eigen::Vector3d>& b,
-                              const std::vector<double>& w) {
+                              const std::vector<Eigen::Vector3d>& b, const std::vector<double>& w) {
   if (a.size() != b.size() || (!w.empty() && w.size() != a.size())) {
     throw std::invalid_argument("WahbaRotation: sizes differ");
   }

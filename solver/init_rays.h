@@ -42,7 +42,6 @@ Eigen::Matrix3d WahbaRotation(const std::vector<Eigen::Vector3d>& a,
                               const std::vector<Eigen::Vector3d>& b,
                               const std::vector<double>& w = {});
 
-
 // Epipolar residual of a frame pair (central approximation: the pupil-shift
 // ray origins, < 1 mm, are left to the bundle adjustment). Bearings d_a,
 // d_b in their body frames, R = R0 Exp(phi) the rotation b -> a, t the unit
@@ -75,7 +74,6 @@ struct EpipolarCost {
     return true;
   }
 };
-
 
 // The linear baseline direction of a frame pair for the rotation R0 (b -> a,
 // bearings d_a, d_b): the t minimising sum ((d_a x R0 d_b)^ . t)^2 over the

@@ -215,7 +215,6 @@ int KeyframeStride(const SolveOptions& opt, const SolverInput& in) {
   return int(std::clamp(stride, 2.0, 16.0));
 }
 
-
 namespace {
 
 // More keyframes than the IMU noise estimate can take (kMaxVceUnknowns):
@@ -249,8 +248,8 @@ bool ProbeImuNoise(const SolverInput& in, const SolveOptions& opt, int num_keyfr
       probe.rel_sigma = {pr->imu_noise_scale_rel_sigma_accel, pr->imu_noise_scale_rel_sigma_gyro};
       ko.model.imu_noise = ScaledImuNoise(opt.model.imu_noise, probe.scale);
       ko.imu_noise_estimation.enabled = false;
-      Progress(opt, "long shot: IMU noise variance factors from the probe: " +
-                        DescribeVceUpdate(probe));
+      Progress(opt,
+               "long shot: IMU noise variance factors from the probe: " + DescribeVceUpdate(probe));
     } else {
       Progress(opt, "long shot: the probe solve gave no IMU noise estimate (" +
                         (pr.ok() ? std::string("too little redundancy") : pr.error()) +
@@ -347,7 +346,8 @@ void StateFromKeyframes(const SolverInput& in, const SolverInput& kin, const std
     // previous keyframe's.
     double w = 0;
     if (a >= 0 && b > a && covered(a, b)) w = double(k - kf[a]) / double(kf[b] - kf[a]);
-    for (int i = 0; i < 6; ++i) s.bias[k][i] = (1 - w) * ks.bias[src][i] + w * (b >= 0 ? ks.bias[b][i] : 0.0);
+    for (int i = 0; i < 6; ++i)
+      s.bias[k][i] = (1 - w) * ks.bias[src][i] + w * (b >= 0 ? ks.bias[b][i] : 0.0);
     s.T_W_B[k] = ks.T_W_B[src];
     s.v_W[k] = ks.v_W[src];
     if (!opt.use_imu && a >= 0 && b > a) {
@@ -450,8 +450,8 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
     bc.structure_similarity = opt.use_imu ? sim : nullptr;
     const BaOutcome o = BundleAdjust(in, dopt, sigma, use, bc, &s, &res.warnings);
     if (opt.use_imu) {
-      const int f0 = int(std::find(s.frame_valid.begin(), s.frame_valid.end(), true) -
-                         s.frame_valid.begin());
+      const int f0 =
+          int(std::find(s.frame_valid.begin(), s.frame_valid.end(), true) - s.frame_valid.begin());
       const Eigen::Vector3d c(s.T_W_B[f0][4], s.T_W_B[f0][5], s.T_W_B[f0][6]);
       for (size_t j = 0; j < s.points.size(); ++j) {
         if (!s.point_valid[j]) continue;
@@ -461,8 +461,7 @@ Result<SolveResult> SolveKeyframed(const SolverInput& in, const SolveOptions& op
       }
       std::ostringstream m;
       m << "densify " << round + 1 << ": structure scale 1 " << std::showpos << sim[0] - 1.0
-        << std::noshowpos << ", tilt "
-        << std::hypot(sim[1], sim[2]) * 180.0 / M_PI << " deg";
+        << std::noshowpos << ", tilt " << std::hypot(sim[1], sim[2]) * 180.0 / M_PI << " deg";
       Progress(opt, m.str());
     }
     res.ceres_iterations += o.iterations;

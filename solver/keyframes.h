@@ -26,8 +26,8 @@
 #include <functional>
 #include <vector>
 
-#include "imu/preintegration.h"
 #include "core/result.h"
+#include "imu/preintegration.h"
 #include "lie/se3.h"
 #include "solver/options.h"
 #include "solver/shot_input.h"

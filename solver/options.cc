@@ -47,14 +47,14 @@ bool SolveOptions::Check(std::string* why) const {
             init.default_depth_m, "> 0");
   c.Require(Finite(model.noise_px) && model.noise_px >= 0, "model.noise_px", model.noise_px,
             ">= 0; 0: estimated");
-  c.Require(Finite(model.initial_noise_px) && model.initial_noise_px > 0,
-            "model.initial_noise_px", model.initial_noise_px, "> 0");
+  c.Require(Finite(model.initial_noise_px) && model.initial_noise_px > 0, "model.initial_noise_px",
+            model.initial_noise_px, "> 0");
   c.Require(Finite(model.accel_bias_prior_sigma) && model.accel_bias_prior_sigma > 0,
             "model.accel_bias_prior_sigma", model.accel_bias_prior_sigma, "> 0");
   c.Require(Finite(model.gyro_bias_prior_sigma) && model.gyro_bias_prior_sigma > 0,
             "model.gyro_bias_prior_sigma", model.gyro_bias_prior_sigma, "> 0");
-  c.Require(Finite(model.td_prior_sigma_s) && model.td_prior_sigma_s > 0,
-            "model.td_prior_sigma_s", model.td_prior_sigma_s, "> 0");
+  c.Require(Finite(model.td_prior_sigma_s) && model.td_prior_sigma_s > 0, "model.td_prior_sigma_s",
+            model.td_prior_sigma_s, "> 0");
   c.Require(Finite(ba.huber_sigmas) && ba.huber_sigmas > 0, "ba.huber_sigmas", ba.huber_sigmas,
             "> 0");
   c.Require(Finite(ba.imu_cauchy_chi2) && ba.imu_cauchy_chi2 >= 0, "ba.imu_cauchy_chi2",
@@ -66,8 +66,8 @@ bool SolveOptions::Check(std::string* why) const {
             ba.function_tolerance, ">= 0");
   c.Require(Finite(ba.gradient_tolerance) && ba.gradient_tolerance >= 0, "ba.gradient_tolerance",
             ba.gradient_tolerance, ">= 0");
-  c.Require(Finite(ba.parameter_tolerance) && ba.parameter_tolerance >= 0,
-            "ba.parameter_tolerance", ba.parameter_tolerance, ">= 0");
+  c.Require(Finite(ba.parameter_tolerance) && ba.parameter_tolerance >= 0, "ba.parameter_tolerance",
+            ba.parameter_tolerance, ">= 0");
   c.Require(Finite(outliers.threshold) && outliers.threshold > 0, "outliers.threshold",
             outliers.threshold, "> 0");
   c.Require(outliers.rounds >= 0, "outliers.rounds", outliers.rounds, ">= 0; 0 and 1: one round");

@@ -1,10 +1,9 @@
 #include "solver/outliers.h"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <sstream>
-
-#include <Eigen/Cholesky>
 
 #include "solver/frame_windows.h"
 #include "solver/imu_weights.h"
@@ -59,7 +58,8 @@ void RejectOutliers(const SolverInput& in, const SolveState& s, const SolveOptio
 
 ImuChi2 InertialChi2(const SolverInput& in, const SolveOptions& opt, const SolveState& s) {
   ImuChi2 c;
-  const FrameWindows win = PreintegrateFrameWindows(in, opt.model.imu_noise, s.td_s, WindowBiases(s));
+  const FrameWindows win =
+      PreintegrateFrameWindows(in, opt.model.imu_noise, s.td_s, WindowBiases(s));
   for (const SolveWindow& w : SolveWindows(s, win)) {
     Eigen::Matrix<double, 9, 1> r;
     if (!WindowResidual(s, w, &r)) continue;
@@ -85,7 +85,8 @@ void ProgressInertialChi2(const SolverInput& in, const SolveOptions& opt, const 
 WindowRejection RejectImuWindows(const SolverInput& in, const SolveOptions& opt, SolveState* s) {
   WindowRejection out;
   const int nf = int(in.frames.size());
-  const FrameWindows win = PreintegrateFrameWindows(in, opt.model.imu_noise, s->td_s, WindowBiases(*s));
+  const FrameWindows win =
+      PreintegrateFrameWindows(in, opt.model.imu_noise, s->td_s, WindowBiases(*s));
   std::vector<std::pair<SolveWindow, double>> chi;
   // Every covered window, the ones rejected so far included.
   for (SolveWindow& w : SolveWindows(*s, win, /*with_rejected=*/true)) {
@@ -132,7 +133,8 @@ void WarnWindowRejection(const WindowRejection& r, const std::string& prefix,
   if (r.rejected == 0) return;
   std::string m = prefix + std::to_string(r.rejected) + " of " + std::to_string(r.windows) +
                   " IMU windows left out as far off (their chi-square over " +
-                  std::to_string(kWindowRejectFactor) + " x the median; the frames there rest on "
+                  std::to_string(kWindowRejectFactor) +
+                  " x the median; the frames there rest on "
                   "the tracks): ";
   for (size_t i = 0; i < r.lines.size() && i < 10; ++i) m += (i ? "; " : "") + r.lines[i];
   if (r.lines.size() > 10) m += "; ...";

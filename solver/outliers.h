@@ -55,15 +55,15 @@ void ProgressInertialChi2(const SolverInput& in, const SolveOptions& opt, const 
 // far from chi-square_9 (clean windows reach 5.4x on the ideal handheld, 10.3x
 // on the real take, 14.1x on the EuRoC cut; docs/solver.md "Far-off inertial
 // windows"). Recomputed at every call over all covered windows, the rejected
-// ones included (a window comes back when it agrees again). One 20 ms glitch of 2 rad/s and 15 m/s^2 on
-// a 48-frame handheld: 43/48 frames, 4.9 mm, 1.58 deg (degraded) before;
-// ctest -R solver/imu_glitch.
+// ones included (a window comes back when it agrees again). One 20 ms glitch of 2 rad/s and 15
+// m/s^2 on a 48-frame handheld: 43/48 frames, 4.9 mm, 1.58 deg (degraded) before; ctest -R
+// solver/imu_glitch.
 constexpr double kWindowRejectFactor = 20.0;
 constexpr int kWindowRejectMinWindows = 8;  // fewer: no median worth the name
 struct WindowRejection {
   int rejected = 0, windows = 0;
   double median = 0, largest_kept = 0;  // chi-squares; the largest kept in median units
-  std::vector<std::string> lines;  // "frames A-B: chi2 X (F x the median)"
+  std::vector<std::string> lines;       // "frames A-B: chi2 X (F x the median)"
 };
 WindowRejection RejectImuWindows(const SolverInput& in, const SolveOptions& opt, SolveState* s);
 // Progress lines of a window rejection (with `prefix`); returns r.

@@ -153,9 +153,11 @@ Status WriteReportJson(const std::string& path, const SolverInput& in, const Sol
       b["gyro_first_rad_s"] = {Num(bf[3]), Num(bf[4]), Num(bf[5])};
       b["accel_mean_m_s2"] = {Num(mean[0]), Num(mean[1]), Num(mean[2])};
       b["gyro_mean_rad_s"] = {Num(mean[3]), Num(mean[4]), Num(mean[5])};
-      b["accel_first_sigma"] = {Num(res.uncertainty.bias_sigma[0]), Num(res.uncertainty.bias_sigma[1]),
+      b["accel_first_sigma"] = {Num(res.uncertainty.bias_sigma[0]),
+                                Num(res.uncertainty.bias_sigma[1]),
                                 Num(res.uncertainty.bias_sigma[2])};
-      b["gyro_first_sigma"] = {Num(res.uncertainty.bias_sigma[3]), Num(res.uncertainty.bias_sigma[4]),
+      b["gyro_first_sigma"] = {Num(res.uncertainty.bias_sigma[3]),
+                               Num(res.uncertainty.bias_sigma[4]),
                                Num(res.uncertainty.bias_sigma[5])};
     }
     j["biases"] = b;

@@ -45,7 +45,7 @@ Result<SolveResult> SolveEveryFrame(const SolverInput& in, const SolveOptions& o
   // Initialisation.
   auto t0 = SolveClock::now();
   Progress(opt, opt.use_imu ? "init: gyro rotations, vision structure, inertial alignment"
-                           : "init: vision only (chained rotations, ray bundle adjustment)");
+                            : "init: vision only (chained rotations, ray bundle adjustment)");
   InitReport init;
   SolveState& s = res.state;
   const Status st = InitializeStates(in, opt, &s, &init);
@@ -74,7 +74,8 @@ Result<SolveResult> SolveEveryFrame(const SolverInput& in, const SolveOptions& o
   // Frames the inertial chain does not reach from their predecessor (the
   // last frame; after a gap): resected on the init's points (solver/resect.h).
   if (opt.use_imu) {
-    const FrameWindows w = PreintegrateFrameWindows(in, opt.model.imu_noise, s.td_s, WindowBiases(s));
+    const FrameWindows w =
+        PreintegrateFrameWindows(in, opt.model.imu_noise, s.td_s, WindowBiases(s));
     std::vector<bool> needs(nf, false);
     for (int k = 1; k < nf; ++k) needs[k] = !w.valid[k - 1];
     const ResectOutcome ro = ResectFrames(in, opt, needs, init.joint_sigma_px, &s);
@@ -101,7 +102,8 @@ Result<SolveResult> SolveEveryFrame(const SolverInput& in, const SolveOptions& o
     // one window far off must not bend the whole first solve.
     SolveOptions first_opt = opt;
     first_opt.ba.imu_cauchy_chi2 = opt.ba.first_solve_imu_cauchy_chi2;
-    const BaOutcome o = BundleAdjust(in, first_opt, sigma, use, BundleAdjustConfig{}, &s, &res.warnings);
+    const BaOutcome o =
+        BundleAdjust(in, first_opt, sigma, use, BundleAdjustConfig{}, &s, &res.warnings);
     res.ceres_iterations += o.iterations;
     Progress(opt, "solve " + std::to_string(pass + 1) + ": " + o.message);
     if (!o.usable) return Result<SolveResult>::Fail("solve: Ceres failed: " + o.message);
@@ -119,16 +121,19 @@ Result<SolveResult> SolveEveryFrame(const SolverInput& in, const SolveOptions& o
   const int rounds = std::max(1, opt.outliers.rounds);
   const bool vce = opt.use_imu && opt.imu_noise_estimation.enabled;
   WindowRejection windows_off;  // the last round's
-  ImuNoiseScale scale;     // factors of the next solve
-  VceUpdate est;           // the estimate from the last solve
-  SolveOptions ropt = opt;  // opt with the scaled IMU noise
-  for (int round = 0; round < rounds + (vce ? std::max(0, opt.imu_noise_estimation.iterations) : 0); ++round) {
+  ImuNoiseScale scale;          // factors of the next solve
+  VceUpdate est;                // the estimate from the last solve
+  SolveOptions ropt = opt;      // opt with the scaled IMU noise
+  for (int round = 0; round < rounds + (vce ? std::max(0, opt.imu_noise_estimation.iterations) : 0);
+       ++round) {
     if (round < rounds) {
       if (opt.use_imu) ProgressInertialChi2(in, ropt, s, "");
       RejectOutliers(in, s, opt, &use, &sigma);
-      if (opt.use_imu) windows_off = ProgressWindowRejection(opt, RejectImuWindows(in, ropt, &s), "");
+      if (opt.use_imu)
+        windows_off = ProgressWindowRejection(opt, RejectImuWindows(in, ropt, &s), "");
     } else if (!est.ok ||
-               (std::abs(est.scale.accel / scale.accel - 1.0) < opt.imu_noise_estimation.tolerance &&
+               (std::abs(est.scale.accel / scale.accel - 1.0) <
+                    opt.imu_noise_estimation.tolerance &&
                 std::abs(est.scale.gyro / scale.gyro - 1.0) < opt.imu_noise_estimation.tolerance)) {
       break;  // settled: the last solve's noise is the estimate
     }
@@ -146,7 +151,8 @@ Result<SolveResult> SolveEveryFrame(const SolverInput& in, const SolveOptions& o
     Progress(opt, "re-solve " + std::to_string(round + 1) + ": " + last.message);
     if (!last.usable) return Result<SolveResult>::Fail("solve: Ceres failed: " + last.message);
     if (estimate && sums.blocks > 0) {
-      est = UpdateVarianceFactors(scale, sums, opt.imu_noise_estimation.scale_min, opt.imu_noise_estimation.scale_max);
+      est = UpdateVarianceFactors(scale, sums, opt.imu_noise_estimation.scale_min,
+                                  opt.imu_noise_estimation.scale_max);
       Progress(opt, "IMU noise variance factors (solved with accel " + std::to_string(scale.accel) +
                         ", gyro " + std::to_string(scale.gyro) + "): " + DescribeVceUpdate(est));
     } else if (estimate) {

@@ -90,8 +90,8 @@ struct SolveResult {
   double rms_px = 0;      // per-axis RMS over all inliers, px
   double rms_all_px = 0;  // over all observations that project
   int observations = 0, inliers = 0, rejected = 0;
-  double noise_px = 0;  // sigma used in the final solve (given or estimated)
-  int landmarks = 0;    // solved landmarks
+  double noise_px = 0;           // sigma used in the final solve (given or estimated)
+  int landmarks = 0;             // solved landmarks
   SolveUncertainty uncertainty;  // report.json td / biases / gravity_tilt / scale / determination
   // Keyframed solve (long shots): the stride and number of keyframes the
   // solve ran on before densifying (stride 1: every frame, not keyframed).

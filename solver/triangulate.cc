@@ -17,7 +17,8 @@ bool TriangulateMidpoint(const std::vector<Eigen::Vector3d>& o,
     b += Q * o[i];
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(A);
-  if (es.eigenvalues()[0] < cond.min_eigen_ratio * std::max(cond.largest_floor, es.eigenvalues()[2])) {
+  if (es.eigenvalues()[0] <
+      cond.min_eigen_ratio * std::max(cond.largest_floor, es.eigenvalues()[2])) {
     return false;
   }
   *P = A.ldlt().solve(b);

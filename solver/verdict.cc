@@ -278,7 +278,8 @@ SolveVerdict AssessSolve(const SolverInput& in, const SolveResult& res, bool use
               "mistimed");
     }
   }
-  if (use_imu && res.uncertainty.covariance_ok && res.uncertainty.scale_sigma_rel > o.max_scale_rel_sigma) {
+  if (use_imu && res.uncertainty.covariance_ok &&
+      res.uncertainty.scale_sigma_rel > o.max_scale_rel_sigma) {
     v.not_determined.push_back("scale");
     add("scale", VerdictLevel::kDegraded,
         "the metric scale is weakly determined (relative sigma " +

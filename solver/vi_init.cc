@@ -19,9 +19,9 @@
 #include "solver/init_gyro.h"
 #include "solver/init_rays.h"
 #include "solver/median.h"
-#include "solver/vision_seed.h"
 #include "solver/ordering.h"
 #include "solver/residuals.h"
+#include "solver/vision_seed.h"
 
 namespace pt {
 
@@ -133,7 +133,8 @@ Status RunStages(const SolverInput& input, const SolveOptions& options, const Ra
   const bool imu = options.use_imu;
   const int nf = int(input.frames.size());
   const int nl = int(input.track_ids.size());
-  const double sigma = options.model.noise_px > 0 ? options.model.noise_px : options.model.initial_noise_px;
+  const double sigma =
+      options.model.noise_px > 0 ? options.model.noise_px : options.model.initial_noise_px;
   const double d0 = options.init.default_depth_m;
   InitReport* rep = &sol->rep;
   std::vector<Mat3>& R = sol->R;
@@ -247,10 +248,10 @@ Status RunStages(const SolverInput& input, const SolveOptions& options, const Ra
       ++ties;
     }
     if (in_b[0]) problem.SetParameterBlockConstant(pb[0].data());
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<VectorPrior<3>, 3, 3>(
-                                 new VectorPrior<3>{Vec3::Constant(
-                                     1.0 / options.model.accel_bias_prior_sigma)}),
-                             nullptr, ba.data());
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<VectorPrior<3>, 3, 3>(
+            new VectorPrior<3>{Vec3::Constant(1.0 / options.model.accel_bias_prior_sigma)}),
+        nullptr, ba.data());
     if (ties > 0) {
       // Weak: the vision scale is set by the depth prior, s = 1 +- 3.
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ScalePrior, 1, 1>(new ScalePrior),
@@ -378,9 +379,8 @@ Status RunStages(const SolverInput& input, const SolveOptions& options, const Ra
     joint.AddResidualBlock(
         new ceres::AutoDiffCostFunction<GravityNormCost, 1, 3>(new GravityNormCost), nullptr,
         g_G.data());
-    joint.AddResidualBlock(new ceres::AutoDiffCostFunction<VectorPrior<3>, 3, 3>(
-                               new VectorPrior<3>{Vec3::Constant(
-                                   1.0 / options.model.accel_bias_prior_sigma)}),
+    joint.AddResidualBlock(new ceres::AutoDiffCostFunction<VectorPrior<3>, 3, 3>(new VectorPrior<3>{
+                               Vec3::Constant(1.0 / options.model.accel_bias_prior_sigma)}),
                            nullptr, ba.data());
     if (joint.HasParameterBlock(p[0].data())) joint.SetParameterBlockConstant(p[0].data());
     ceres::Solver::Options jo = SchurOptions(options, 30);
@@ -432,7 +432,8 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
   const int nf = int(input.frames.size());
   const int nl = int(input.track_ids.size());
   if (nf < 2) return Status::Fail("initialisation: fewer than 2 frames");
-  const double sigma = options.model.noise_px > 0 ? options.model.noise_px : options.model.initial_noise_px;
+  const double sigma =
+      options.model.noise_px > 0 ? options.model.noise_px : options.model.initial_noise_px;
   const Rays rays = BodyRays(input);
 
   std::vector<int> nobs_frame(nf, 0);

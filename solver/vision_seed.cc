@@ -74,8 +74,8 @@ namespace {
 // direction to the point (rad; weight = f_px / sigma_px: track-noise sigmas).
 // Returns false when P coincides with the ray origin.
 template <typename T>
-bool PointRayResidual(const Eigen::Matrix<T, 3, 3>& R, const T* p, const Vec3& d_B,
-                      const Vec3& o_B, const T* P, double weight, T* r) {
+bool PointRayResidual(const Eigen::Matrix<T, 3, 3>& R, const T* p, const Vec3& d_B, const Vec3& o_B,
+                      const T* P, double weight, T* r) {
   using V = Eigen::Matrix<T, 3, 1>;
   const V d = R * d_B.cast<T>();
   const V m = V(P[0] - p[0], P[1] - p[1], P[2] - p[2]) - R * o_B.cast<T>();
@@ -342,8 +342,8 @@ bool VisionSeed::Run(const std::vector<Mat3>& chain, std::vector<Mat3>* R, std::
   const Pair pr = ChoosePair();
   const double min_parallax = std::max(20.0 * sigma_ / f_px_, 0.05 * M_PI / 180.0);
   if (pr.a < 0 || pr.parallax < min_parallax) {
-    *why = "no frame pair with parallax (best " +
-           std::to_string(pr.parallax * 180.0 / M_PI) + " deg)";
+    *why =
+        "no frame pair with parallax (best " + std::to_string(pr.parallax * 180.0 / M_PI) + " deg)";
     return false;
   }
   Mat3 R_ab;
@@ -379,8 +379,10 @@ bool VisionSeed::Run(const std::vector<Mat3>& chain, std::vector<Mat3>* R, std::
     if (k_best < 0 || n_best < 6) break;
     int ref = -1;
     for (int d = 1; d < nf_ && ref < 0; ++d) {
-      if (k_best - d >= 0 && added_[k_best - d]) ref = k_best - d;
-      else if (k_best + d < nf_ && added_[k_best + d]) ref = k_best + d;
+      if (k_best - d >= 0 && added_[k_best - d])
+        ref = k_best - d;
+      else if (k_best + d < nf_ && added_[k_best + d])
+        ref = k_best + d;
     }
     R_[k_best] = R_[ref] * chain[ref].transpose() * chain[k_best];
     p_[k_best] = p_[ref];
@@ -403,8 +405,10 @@ bool VisionSeed::Run(const std::vector<Mat3>& chain, std::vector<Mat3>* R, std::
     ++unreached;
     int ref = -1;
     for (int d = 1; d < nf_ && ref < 0; ++d) {
-      if (k - d >= 0 && added_[k - d]) ref = k - d;
-      else if (k + d < nf_ && added_[k + d]) ref = k + d;
+      if (k - d >= 0 && added_[k - d])
+        ref = k - d;
+      else if (k + d < nf_ && added_[k + d])
+        ref = k + d;
     }
     R_[k] = R_[ref] * chain[ref].transpose() * chain[k];
     p_[k] = p_[ref];

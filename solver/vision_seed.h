@@ -50,8 +50,8 @@ class VisionSeed {
 
   // Runs the seed; false (with a reason) when no frame pair has the parallax
   // for it (the caller keeps the rotation-only seed).
-  bool Run(const std::vector<Eigen::Matrix3d>& chain, std::vector<Eigen::Matrix3d>* R, std::vector<Eigen::Vector3d>* p,
-           std::vector<double>* rho, double d0, std::string* why);
+  bool Run(const std::vector<Eigen::Matrix3d>& chain, std::vector<Eigen::Matrix3d>* R,
+           std::vector<Eigen::Vector3d>* p, std::vector<double>* rho, double d0, std::string* why);
 
  private:
   struct Pair {
@@ -63,9 +63,14 @@ class VisionSeed {
     return CommonObservations(in_, obs_of_frame_, a, b);
   }
   Pair ChoosePair() const;
-  bool RelativePose(const Pair& pr, const Eigen::Matrix3d& R_guess, Eigen::Matrix3d* R_ab, Eigen::Vector3d* t_ab) const;
-  double Weight(int i) const { return in_.cameras[in_.observations[i].frame_index].f_px() / sigma_; }
-  Eigen::Vector3d WorldDir(int i) const { return R_[in_.observations[i].frame_index] * rays_.d_B[i]; }
+  bool RelativePose(const Pair& pr, const Eigen::Matrix3d& R_guess, Eigen::Matrix3d* R_ab,
+                    Eigen::Vector3d* t_ab) const;
+  double Weight(int i) const {
+    return in_.cameras[in_.observations[i].frame_index].f_px() / sigma_;
+  }
+  Eigen::Vector3d WorldDir(int i) const {
+    return R_[in_.observations[i].frame_index] * rays_.d_B[i];
+  }
   Eigen::Vector3d WorldOrigin(int i) const {
     const int k = in_.observations[i].frame_index;
     return p_[k] + R_[k] * rays_.o_B[i];
@@ -94,6 +99,5 @@ class VisionSeed {
   std::vector<Eigen::Vector3d> P_;
   std::vector<bool> has_P_;
 };
-
 
 }  // namespace pt

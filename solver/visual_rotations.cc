@@ -58,46 +58,49 @@ std::vector<RelativeRotation> VisualRelativeRotations(const SolverInput& in, con
   // pair's vision error does not (mid_flight cut: stride 1 alone left b_g
   // 0.010 rad/s off, 1-8 within 6e-4).
   for (int stride : {1, 2, 4, 8}) {
-  for (int a = 0; a + stride < nf; ++a) {
-    const int b = a + stride;
-    CommonBearings(in, rays, of, a, b, &da, &db);
-    const size_t n = da.size();
-    if (n < 20) continue;
-    if (stride == 1) {
-      std::vector<double> moved(n);
-      for (size_t m = 0; m < n; ++m) moved[m] = std::acos(std::clamp(da[m].dot(db[m]), -1.0, 1.0));
-      (*frame_still)[a] = MedianOf(moved) < still_angle_rad;
+    for (int a = 0; a + stride < nf; ++a) {
+      const int b = a + stride;
+      CommonBearings(in, rays, of, a, b, &da, &db);
+      const size_t n = da.size();
+      if (n < 20) continue;
+      if (stride == 1) {
+        std::vector<double> moved(n);
+        for (size_t m = 0; m < n; ++m)
+          moved[m] = std::acos(std::clamp(da[m].dot(db[m]), -1.0, 1.0));
+        (*frame_still)[a] = MedianOf(moved) < still_angle_rad;
+      }
+      std::vector<double> w(n, 1.0), ang(n);
+      Mat3 Rw = Mat3::Identity();
+      for (int round = 0; round < 3; ++round) {
+        Rw = WahbaRotation(da, db, w);
+        for (size_t m = 0; m < n; ++m)
+          ang[m] = std::acos(std::clamp(da[m].dot(Rw * db[m]), -1.0, 1.0));
+        if (round == 2) break;
+        const double thr = 3.0 * std::max(MedianOf(ang), 1e-6);
+        for (size_t m = 0; m < n; ++m) w[m] = ang[m] <= thr ? 1.0 : 0.0;
+      }
+      const double parallax = MedianOf(ang);
+      const double f_px = 0.5 * (in.cameras[a].f_px() + in.cameras[b].f_px());
+      const double sigma_ang = sigma_px / f_px;
+      RelativeRotation rr;
+      rr.a = a;
+      rr.b = b;
+      rr.sigma_rad = std::sqrt(2.0) * sigma_ang / std::sqrt(double(n));
+      const Mat3 R0 = R_guess[a].transpose() * R_guess[b];
+      if (parallax < min_parallax_rad) {
+        rr.R_ab = Rw;
+      } else {
+        Vec3 phi = Vec3::Zero(), t = LinearBaseline(R0, da, db).normalized();
+        const ceres::Solver::Summary summary =
+            RefineEpipolarPose(R0, da, db, std::vector<double>(n, 1.0 / sigma_ang), 30,
+                               "init: pair rotation", &phi, &t);
+        if (!summary.IsSolutionUsable() || phi.norm() > 5.0 * M_PI / 180.0) continue;
+        rr.R_ab = R0 * SO3d::exp(phi).matrix();
+        rr.sigma_rad *= 3.0;
+        rr.epipolar = true;
+      }
+      out.push_back(rr);
     }
-    std::vector<double> w(n, 1.0), ang(n);
-    Mat3 Rw = Mat3::Identity();
-    for (int round = 0; round < 3; ++round) {
-      Rw = WahbaRotation(da, db, w);
-      for (size_t m = 0; m < n; ++m) ang[m] = std::acos(std::clamp(da[m].dot(Rw * db[m]), -1.0, 1.0));
-      if (round == 2) break;
-      const double thr = 3.0 * std::max(MedianOf(ang), 1e-6);
-      for (size_t m = 0; m < n; ++m) w[m] = ang[m] <= thr ? 1.0 : 0.0;
-    }
-    const double parallax = MedianOf(ang);
-    const double f_px = 0.5 * (in.cameras[a].f_px() + in.cameras[b].f_px());
-    const double sigma_ang = sigma_px / f_px;
-    RelativeRotation rr;
-    rr.a = a;
-    rr.b = b;
-    rr.sigma_rad = std::sqrt(2.0) * sigma_ang / std::sqrt(double(n));
-    const Mat3 R0 = R_guess[a].transpose() * R_guess[b];
-    if (parallax < min_parallax_rad) {
-      rr.R_ab = Rw;
-    } else {
-      Vec3 phi = Vec3::Zero(), t = LinearBaseline(R0, da, db).normalized();
-      const ceres::Solver::Summary summary = RefineEpipolarPose(
-          R0, da, db, std::vector<double>(n, 1.0 / sigma_ang), 30, "init: pair rotation", &phi, &t);
-      if (!summary.IsSolutionUsable() || phi.norm() > 5.0 * M_PI / 180.0) continue;
-      rr.R_ab = R0 * SO3d::exp(phi).matrix();
-      rr.sigma_rad *= 3.0;
-      rr.epipolar = true;
-    }
-    out.push_back(rr);
-  }
   }
   return out;
 }
