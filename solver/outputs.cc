@@ -59,6 +59,10 @@ Status WritePointsCsv(const std::string& path, const SolverInput& in, const Solv
   return WriteText(path, s);
 }
 
+// ~205 lines on purpose: report.json written top to bottom, one block per
+// section (format, options, frames, verdict, residuals, ...) in
+// the order they appear in the file; the contract is FORMATS.md ("A
+// solve's output folder").
 Status WriteReportJson(const std::string& path, const SolverInput& in, const SolveResult& res,
                        const SolveOptions& opt) {
   nlohmann::json j;

@@ -58,6 +58,10 @@ std::string FrameList(const std::vector<long long>& f) {
 
 }  // namespace
 
+// ~245 lines on purpose: the verdict's figures, then a flat list of checks,
+// each a few lines with its figure, its bound (VerdictOptions) and its
+// reason (solver/verdict.h); split up they would only pass the verdict
+// around.
 SolveVerdict AssessSolve(const SolverInput& in, const SolveResult& res, bool use_imu,
                          const VerdictOptions& o) {
   SolveVerdict v;
