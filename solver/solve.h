@@ -1,13 +1,16 @@
 // The solve: shot tracks + inertial stream + per-frame Cooke cameras ->
 // camera motion (docs/solver.md, ../shared/DESIGN.md, issue 5).
 //
-//   SolverInput (solver/shot_input.h)
+//   SolverInput (solver/shot_input.h), SolveOptions (solver/options.h)
 //     -> InitializeStates (solver/vi_init.h): gyro rotations, linear
 //        visual-inertial structure / velocity / gravity / accel-bias solve
-//     -> BundleAdjust: Ceres, reprojection (robust) + IMU preintegration +
-//        bias random walk, one time offset td; relinearised, outliers
-//        rejected, re-solved
-//     -> SolveResult (camera.csv, points.csv, report.json: solver/outputs.h)
+//     -> BundleAdjust (solver/bundle_adjust.h): Ceres, reprojection (robust)
+//        + IMU preintegration + bias random walk, one time offset td;
+//        relinearised, outliers rejected (solver/outliers.h), re-solved
+//     -> SolveResult (solver/state.h; camera.csv, points.csv, report.json:
+//        solver/outputs.h)
+// The stages run in solver/solve_frames.h, long shots in solver/keyframes.h;
+// this file dispatches between the two (docs/solver.md opens with the map).
 //
 // Time: exposure(frame k) = poll(frame k) + td on the lens clock (ns, zero at
 // the first poll). World W: z up, gravity (0, 0, -9.80665) m/s^2, metres;
