@@ -68,20 +68,20 @@ std::string TrackAndSolveController::FinalNames(std::string line) const {
 }
 
 bool TrackAndSolveController::NeedsTracking() const {
-  return options_.solve.tracks_path.empty() &&
+  return options_.solve.input.tracks_path.empty() &&
          !fs::exists(ShotPath(options_.shot_dir, "tracks.csv")) &&
          fs::is_directory(ShotPath(options_.shot_dir, "images"));
 }
 
 Status TrackAndSolveController::TrackImages() {
   // No tracks yet: track the images first, with the tracker's defaults.
-  options_.solve.tracks_path = SetPath("tracks.csv");
+  options_.solve.input.tracks_path = SetPath("tracks.csv");
   Note("solve: " + ShotPath(options_.shot_dir, "tracks.csv") + " not found: tracking " +
-       ShotPath(options_.shot_dir, "images") + " into " + FinalNames(options_.solve.tracks_path));
+       ShotPath(options_.shot_dir, "images") + " into " + FinalNames(options_.solve.input.tracks_path));
   auto tr = tracker::TrackShot(options_.shot_dir, options_.track, options_.track_progress);
   if (!tr.ok()) return Status::Fail(tr.error());
   for (const auto& w : tr->warnings) Note("track: warning: " + w);
-  const Status ts = tracker::WriteTracksCsv(options_.solve.tracks_path, tr->observations);
+  const Status ts = tracker::WriteTracksCsv(options_.solve.input.tracks_path, tr->observations);
   if (!ts.ok()) return ts;
   Note("solve: tracked " + std::to_string(tr->stats.tracks) + " tracks, " +
        std::to_string(tr->stats.observations) + " observations");
@@ -100,7 +100,7 @@ Status TrackAndSolveController::Solve() {
   // the files as they will be.
   for (auto& w : result_.solve.warnings) w = FinalNames(w);
   for (auto& w : result_.input.warnings) w = FinalNames(w);
-  result_.tracks_path = FinalNames(options_.solve.tracks_path);
+  result_.tracks_path = FinalNames(options_.solve.input.tracks_path);
   return Status::Ok();
 }
 
@@ -127,11 +127,11 @@ Status TrackAndSolveController::SecondPass() {
                                 options_.second_pass_options, options_.second_pass_progress);
   if (!sp.ok()) return Status::Fail(sp.error());
   for (const auto& w : sp->warnings) Note("track: warning: " + w);
-  options_.solve.tracks_path = SetPath("tracks_second_pass.csv");
-  const Status ts = tracker::WriteTracksCsv(options_.solve.tracks_path, sp->observations);
+  options_.solve.input.tracks_path = SetPath("tracks_second_pass.csv");
+  const Status ts = tracker::WriteTracksCsv(options_.solve.input.tracks_path, sp->observations);
   if (!ts.ok()) return ts;
   Progress("solve: second pass: " + tracker::SecondPassSummary(sp->stats) + " -> " +
-           FinalNames(options_.solve.tracks_path) + "; solving again");
+           FinalNames(options_.solve.input.tracks_path) + "; solving again");
   result_.second_pass = sp->stats;
   return Status::Ok();
 }

@@ -72,24 +72,24 @@ TEST(Efficiency, ErrorsAsLargeAsTheReportedSigmasOverSeeds) {
                               scenario + std::to_string(seed);
       const SolvedSynth s = SolveSynth(so, opt, dir + "/shot", dir + "/solve");
       const SolveResult& r = s.result;
-      ASSERT_TRUE(r.covariance_ok);
+      ASSERT_TRUE(r.uncertainty.covariance_ok);
       const double tilt_e = s.ev.gravity_rmse_deg * M_PI / 180.0;
       const double td_e = r.state.td_s - s.params["time_offset_td_s"].get<double>();
-      ASSERT_GT(r.tilt_sigma_rad, 0);
-      ASSERT_GT(r.td_sigma_s, 0);
-      per["tilt"].Add(tilt_e, r.tilt_sigma_rad, 2);
-      all.Add(tilt_e, r.tilt_sigma_rad, 2);
-      per["td"].Add(td_e, r.td_sigma_s, 1);
-      all.Add(td_e, r.td_sigma_s, 1);
+      ASSERT_GT(r.uncertainty.tilt_sigma_rad, 0);
+      ASSERT_GT(r.uncertainty.td_sigma_s, 0);
+      per["tilt"].Add(tilt_e, r.uncertainty.tilt_sigma_rad, 2);
+      all.Add(tilt_e, r.uncertainty.tilt_sigma_rad, 2);
+      per["td"].Add(td_e, r.uncertainty.td_sigma_s, 1);
+      all.Add(td_e, r.uncertainty.td_sigma_s, 1);
       std::cerr << scenario << " seed " << seed << ": tilt " << tilt_e * 180 / M_PI << " deg / "
-                << r.tilt_sigma_rad * 180 / M_PI << ", td " << td_e * 1e3 << " ms / "
-                << r.td_sigma_s * 1e3;
+                << r.uncertainty.tilt_sigma_rad * 180 / M_PI << ", td " << td_e * 1e3 << " ms / "
+                << r.uncertainty.td_sigma_s * 1e3;
       if (std::string(scenario) != "nodal_pan") {
         ASSERT_TRUE(s.ev.scale_error.has_value());
-        ASSERT_GT(r.scale_sigma_rel, 0);
-        per["scale"].Add(*s.ev.scale_error, r.scale_sigma_rel, 1);
-        all.Add(*s.ev.scale_error, r.scale_sigma_rel, 1);
-        std::cerr << ", scale " << *s.ev.scale_error * 100 << " % / " << r.scale_sigma_rel * 100;
+        ASSERT_GT(r.uncertainty.scale_sigma_rel, 0);
+        per["scale"].Add(*s.ev.scale_error, r.uncertainty.scale_sigma_rel, 1);
+        all.Add(*s.ev.scale_error, r.uncertainty.scale_sigma_rel, 1);
+        std::cerr << ", scale " << *s.ev.scale_error * 100 << " % / " << r.uncertainty.scale_sigma_rel * 100;
       }
       std::cerr << "\n";
     }
