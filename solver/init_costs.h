@@ -61,6 +61,56 @@ struct InitRayCost {
   }
 };
 
+// InitRayCost with its Jacobian by hand (speed, issue 17: the autodiff
+// version was a quarter of the init's time on a focus pull). The residual is
+// RayAngleResidual<double>, the same function autodiff differentiates; with
+// the rotations fixed, m = d_f + rho b, b = p_f - p_k + R_f o_Bf - R_k o_Bk,
+// u = m / |m|:
+//   dr/dm    = weight [d_k]_x (I - u u^T) / |m|   (=: A),
+//   dr/drho  = A b,   dr/dp_f = rho A,   dr/dp_k = -rho A.
+// Tested against AutoDiffCostFunction<InitRayCost> (tests/solver/init_costs_test.cc).
+class InitRayCostAnalytic : public ceres::SizedCostFunction<3, 1, 3, 3> {
+ public:
+  explicit InitRayCostAnalytic(const InitRayCost& c) : c_(c) {}
+  bool Evaluate(double const* const* x, double* r, double** J) const override {
+    const RayGeometry& g = c_.g;
+    const double rho = x[0][0];
+    if (!RayAngleResidual<double>(c_.R_f, c_.R_k, g.d_Bf, g.o_Bf, g.d_Bk, g.o_Bk, rho, x[1], x[2],
+                                  g.weight, r)) {
+      return false;
+    }
+    if (J == nullptr) return true;
+    const Eigen::Vector3d d_f = c_.R_f * g.d_Bf, d_k = c_.R_k * g.d_Bk;
+    const Eigen::Vector3d b = Eigen::Map<const Eigen::Vector3d>(x[1]) -
+                              Eigen::Map<const Eigen::Vector3d>(x[2]) + c_.R_f * g.o_Bf -
+                              c_.R_k * g.o_Bk;
+    const Eigen::Vector3d m = d_f + rho * b;
+    const double n = m.norm();
+    const Eigen::Vector3d u = m / n;
+    Eigen::Matrix3d dk_x;
+    dk_x << 0, -d_k.z(), d_k.y(), d_k.z(), 0, -d_k.x(), -d_k.y(), d_k.x(), 0;
+    const Eigen::Matrix3d A =
+        (g.weight / n) * dk_x * (Eigen::Matrix3d::Identity() - u * u.transpose());
+    using RowMat3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
+    if (J[0]) {
+      Eigen::Map<Eigen::Vector3d> J_rho(J[0]);
+      J_rho = A * b;
+    }
+    if (J[1]) {
+      Eigen::Map<RowMat3> J_pf(J[1]);
+      J_pf = rho * A;
+    }
+    if (J[2]) {
+      Eigen::Map<RowMat3> J_pk(J[2]);
+      J_pk = -rho * A;
+    }
+    return true;
+  }
+
+ private:
+  InitRayCost c_;
+};
+
 // Stage A, vision only: a free rotation correction per frame, R' = R
 // Exp(phi). Blocks: rho (1), p_f (3), p_k (3), phi_f (3), phi_k (3).
 struct InitRayRotCost {

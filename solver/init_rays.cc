@@ -103,29 +103,4 @@ Vec3 LinearBaseline(const Mat3& R0, const std::vector<Vec3>& da, const std::vect
   return es.eigenvectors().col(0);
 }
 
-ceres::Solver::Summary RefineEpipolarPose(const Mat3& R0, const std::vector<Vec3>& da,
-                                          const std::vector<Vec3>& db, const std::vector<double>& w,
-                                          int max_iterations, const char* stage, Vec3* phi,
-                                          Vec3* t) {
-  const size_t n = da.size();
-  ceres::Problem::Options popt;
-  popt.loss_function_ownership = ceres::TAKE_OWNERSHIP;
-  ceres::Problem problem(popt);
-  for (size_t m = 0; m < n; ++m) {
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<EpipolarCost, 1, 3, 3>(
-                                 new EpipolarCost{R0, da[m], db[m], w[m]}),
-                             new ceres::HuberLoss(3.0), phi->data(), t->data());
-  }
-  problem.SetManifold(t->data(), new ceres::SphereManifold<3>);
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = max_iterations;
-  so.logging_type = ceres::SILENT;
-  so.num_threads = 1;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-  LogCeresSummary(stage, summary);
-  return summary;
-}
-
 }  // namespace pt

@@ -82,17 +82,7 @@ struct EpipolarCost {
 Eigen::Vector3d LinearBaseline(const Eigen::Matrix3d& R0, const std::vector<Eigen::Vector3d>& da,
                                const std::vector<Eigen::Vector3d>& db);
 
-// Refines a frame pair's relative pose on the epipolar residual: R = R0
-// Exp(phi), t on the unit sphere, EpipolarCost with weight w[m] per bearing
-// pair, Huber at 3; DENSE_QR on one thread, up to max_iterations, the summary
-// logged as `stage`. phi, t: start in, solution out. The vision seed's
-// relative pose and the relative rotations for the gyro bias use it.
-ceres::Solver::Summary RefineEpipolarPose(const Eigen::Matrix3d& R0,
-                                          const std::vector<Eigen::Vector3d>& da,
-                                          const std::vector<Eigen::Vector3d>& db,
-                                          const std::vector<double>& w, int max_iterations,
-                                          const char* stage, Eigen::Vector3d* phi,
-                                          Eigen::Vector3d* t);
+// The refinement of a pair's pose on these residuals: solver/epipolar_pose.h.
 
 // Ceres options of the init's Schur-complement problems (stage A, stage C,
 // the seed's adjustment): sparse Schur when a sparse library is there, the

@@ -20,6 +20,7 @@
 #include "solver/init_rays.h"
 #include "solver/median.h"
 #include "solver/ordering.h"
+#include "solver/triangulate.h"
 #include "solver/residuals.h"
 #include "solver/vision_seed.h"
 
@@ -49,20 +50,22 @@ RayGeometry Geometry(const SolverInput& in, const Rays& rays, size_t i, double s
   return g;
 }
 
-// Robust per-axis sigma (px) of the ray residuals with rotations R and
-// positions p: sigma = sqrt(median(e^2) / (2 ln 2)), e^2 the squared ray
+// Robust per-axis sigma (px) of the ray residuals of the landmarks in
+// `use` with rotations R and positions p: sigma = sqrt(median(e^2) / (2 ln 2)), e^2 the squared ray
 // residual of a constraint (two degrees of freedom), since for per-axis
 // Gaussian noise e^2 / sigma^2 ~ chi^2(2), whose median is 2 ln 2. The
 // median keeps the outliers of a real track set (2 % at 5-50 px in our
 // shots; a capped RMS read 2.3 px on a 0.3 px handheld) out of the figure
 // the init's checks compare with the track noise.
 double RayRobustSigmaPx(const SolverInput& in, const Rays& rays, const std::vector<Mat3>& R,
-                        const std::vector<Vec3>& p, const std::vector<double>& rho) {
+                        const std::vector<Vec3>& p, const std::vector<double>& rho,
+                        const std::vector<bool>& use) {
   std::vector<double> e2s;
   e2s.reserve(in.observations.size());
   for (size_t i = 0; i < in.observations.size(); ++i) {
     if (!IsConstraint(in, rays, i)) continue;
     const Observation& o = in.observations[i];
+    if (!use[o.landmark_index]) continue;
     const int kf = in.observations[rays.first_obs[o.landmark_index]].frame_index;
     const RayGeometry g = Geometry(in, rays, i, 1.0);
     double r[3];
@@ -103,6 +106,82 @@ void AddDepthPriors(const std::vector<bool>& has_point, double d0, std::vector<d
         new ceres::AutoDiffCostFunction<InitDepthPrior, 1, 1>(new InitDepthPrior{d0}), nullptr,
         &(*rho)[j]);
     problem->SetParameterLowerBound(&(*rho)[j], 0, kMinRho);
+  }
+}
+
+// The landmarks the IMU-aided stages A-C use (speed, issue 17): the
+// stages need the shot's geometry, not every track of it, and their cost is
+// per observation (the init was 51 % of a 96-frame focus pull's solve, 82k
+// observations, ~860 a frame, in two or three passes of A-C). Greedy, longest
+// tracks first (ties by landmark index, deterministic): a landmark is taken
+// while one of its frames has fewer than kInitPointsPerFrame taken
+// landmarks; every frame keeps min(its own, kInitPointsPerFrame) at least.
+// The others get their inverse depth from the init's poses afterwards
+// (FillUntakenDepths). Shots with fewer than 2x the cap's observations per
+// frame are taken whole.
+constexpr int kInitPointsPerFrame = 120;
+
+std::vector<bool> InitLandmarkSubset(const SolverInput& input, const Rays& rays,
+                                     const std::vector<bool>& has_point) {
+  const int nf = int(input.frames.size());
+  const int nl = int(has_point.size());
+  std::vector<std::vector<int>> frames_of(nl);
+  for (size_t i = 0; i < input.observations.size(); ++i) {
+    const int j = input.observations[i].landmark_index;
+    if (has_point[j] && rays.ok[i]) frames_of[j].push_back(input.observations[i].frame_index);
+  }
+  size_t n_obs = 0;
+  for (const auto& f : frames_of) n_obs += f.size();
+  if (nf == 0 || n_obs < size_t(2 * kInitPointsPerFrame) * size_t(nf)) return has_point;
+  std::vector<int> order;
+  for (int j = 0; j < nl; ++j) {
+    if (has_point[j]) order.push_back(j);
+  }
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return frames_of[a].size() > frames_of[b].size();
+  });
+  std::vector<int> taken(nf, 0);
+  std::vector<bool> use(nl, false);
+  for (int j : order) {
+    bool needed = false;
+    for (int k : frames_of[j]) needed = needed || taken[k] < kInitPointsPerFrame;
+    if (!needed) continue;
+    use[j] = true;
+    for (int k : frames_of[j]) ++taken[k];
+  }
+  return use;
+}
+
+// Inverse depths of the landmarks the stages did not use (has_point but not
+// taken), from the init's poses: the midpoint of their rays (triangulate.h,
+// the keyframed pass's conditioning), in front of every ray; else the
+// default depth, as the depth prior leaves a point without parallax.
+void FillUntakenDepths(const SolverInput& input, const Rays& rays,
+                       const std::vector<bool>& has_point, const std::vector<bool>& taken,
+                       const std::vector<Mat3>& R, const std::vector<Vec3>& p, double d0,
+                       std::vector<double>* rho) {
+  const int nl = int(has_point.size());
+  std::vector<std::vector<Vec3>> o(nl), d(nl);
+  for (size_t i = 0; i < input.observations.size(); ++i) {
+    const int j = input.observations[i].landmark_index;
+    if (!has_point[j] || taken[j] || !rays.ok[i]) continue;
+    const int k = input.observations[i].frame_index;
+    o[j].push_back(p[k] + R[k] * rays.o_B[i]);
+    d[j].push_back(R[k] * rays.d_B[i]);
+  }
+  for (int j = 0; j < nl; ++j) {
+    if (!has_point[j] || taken[j]) continue;
+    (*rho)[j] = 1.0 / d0;
+    const int f = rays.first_obs[j];
+    if (f < 0 || o[j].size() < 2) continue;
+    Vec3 P;
+    if (!TriangulateMidpoint(o[j], d[j], MidpointConditioning{}, &P) ||
+        !InFrontOfRays(o[j], d[j], P)) {
+      continue;
+    }
+    const int kf = input.observations[f].frame_index;
+    const double depth = (P - p[kf] - R[kf] * rays.o_B[f]).dot(R[kf] * rays.d_B[f]);
+    if (depth > 0) (*rho)[j] = std::max(1.0 / depth, kMinRho);
   }
 }
 
@@ -169,10 +248,10 @@ Status RunStages(const SolverInput& input, const SolveOptions& options, const Ra
     popt.loss_function_ownership = ceres::TAKE_OWNERSHIP;
     ceres::Problem problem(popt);
     ForEachConstraint(input, rays, [&](size_t i, int j, int kf, int k) {
+      if (!has_point[j]) return;  // not in the init's subset (InitLandmarkSubset)
       const RayGeometry g = Geometry(input, rays, i, sigma);
       if (imu) {
-        auto* c = new InitRayCost{g, R[kf], R[k]};
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<InitRayCost, 3, 1, 3, 3>(c),
+        problem.AddResidualBlock(new InitRayCostAnalytic(InitRayCost{g, R[kf], R[k]}),
                                  new ceres::HuberLoss(huber), &rho[j], p[kf].data(), p[k].data());
       } else {
         auto* c = new InitRayRotCost{g, R[kf], R[k]};
@@ -210,7 +289,7 @@ Status RunStages(const SolverInput& input, const SolveOptions& options, const Ra
       for (int k = 0; k < nf; ++k) R[k] = R[k] * SO3d::exp(phi[k]).matrix();
     }
   }
-  rep->vision_sigma_px = RayRobustSigmaPx(input, rays, R, p, rho);
+  rep->vision_sigma_px = RayRobustSigmaPx(input, rays, R, p, rho, has_point);
 
   if (imu) {
     // Stage B: inertial alignment of the up-to-scale vision positions.
@@ -364,9 +443,10 @@ Status RunStages(const SolverInput& input, const SolveOptions& options, const Ra
     popt.loss_function_ownership = ceres::TAKE_OWNERSHIP;
     ceres::Problem joint(popt);
     ForEachConstraint(input, rays, [&](size_t i, int j, int kf, int k) {
-      auto* c = new InitRayCost{Geometry(input, rays, i, sigma), R[kf], R[k]};
-      joint.AddResidualBlock(new ceres::AutoDiffCostFunction<InitRayCost, 3, 1, 3, 3>(c),
-                             new ceres::HuberLoss(huber), &rho[j], p[kf].data(), p[k].data());
+      if (!has_point[j]) return;  // not in the init's subset (InitLandmarkSubset)
+      joint.AddResidualBlock(
+          new InitRayCostAnalytic(InitRayCost{Geometry(input, rays, i, sigma), R[kf], R[k]}),
+          new ceres::HuberLoss(huber), &rho[j], p[kf].data(), p[k].data());
     });
     AddDepthPriors(has_point, d0, &rho, &joint);
     for (int k = 0; k + 1 < nf; ++k) {
@@ -398,7 +478,7 @@ Status RunStages(const SolverInput& input, const SolveOptions& options, const Ra
     ceres::Solver::Summary js;
     ceres::Solve(jo, &joint, &js);
     LogCeresSummary("init: joint stage C", js);
-    rep->joint_sigma_px = RayRobustSigmaPx(input, rays, R, p, rho);
+    rep->joint_sigma_px = RayRobustSigmaPx(input, rays, R, p, rho, has_point);
     const bool bad = js.termination_type == ceres::FAILURE || !g_G.allFinite() ||
                      rep->joint_sigma_px > 1.5 * rep->vision_sigma_px + 0.5 * sigma;
     if (bad) {
@@ -436,10 +516,20 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
       options.model.noise_px > 0 ? options.model.noise_px : options.model.initial_noise_px;
   const Rays rays = BodyRays(input);
 
-  std::vector<int> nobs_frame(nf, 0);
   std::vector<bool> has_point(nl, false);
+  ForEachConstraint(input, rays, [&](size_t, int j, int, int) { has_point[j] = true; });
+  // The IMU-aided stages on a subset of the landmarks (InitLandmarkSubset).
+  const std::vector<bool> taken = imu ? InitLandmarkSubset(input, rays, has_point) : has_point;
+  if (options.progress && taken != has_point) {
+    const long n_taken = std::count(taken.begin(), taken.end(), true);
+    const long n_all = std::count(has_point.begin(), has_point.end(), true);
+    options.progress("init: stages A-C on " + std::to_string(n_taken) + " of " +
+                     std::to_string(n_all) + " landmarks (the longest tracks, at least " +
+                     std::to_string(kInitPointsPerFrame) + " a frame); the others from their poses");
+  }
+  std::vector<int> nobs_frame(nf, 0);
   ForEachConstraint(input, rays, [&](size_t, int j, int kf, int k) {
-    has_point[j] = true;
+    if (!taken[j]) return;
     ++nobs_frame[k];
     ++nobs_frame[kf];
   });
@@ -495,7 +585,7 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
       s.R = gc.R;
       s.bg = c.b_g;
       s.td_s = c.td_s;
-      const Status st = RunStages(input, options, rays, has_point, nobs_frame, w, gc, &s);
+      const Status st = RunStages(input, options, rays, taken, nobs_frame, w, gc, &s);
       if (!st.ok()) {
         report->attempts.push_back(c.source + ": " + st.error());
         continue;
@@ -561,6 +651,9 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
   std::vector<Vec3>& p = sol.p;
   std::vector<Vec3>& v = sol.v;
   std::vector<double>& rho = sol.rho;
+  if (taken != has_point) {
+    FillUntakenDepths(input, rays, has_point, taken, R, p, options.init.default_depth_m, &rho);
+  }
   const Vec3 g_G = sol.g_G, ba = sol.ba, bg = sol.bg;
   report->imu_windows = chain.windows;
   report->uncovered_windows = chain.uncovered;

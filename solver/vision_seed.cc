@@ -8,6 +8,7 @@
 
 #include "ceres/ceres.h"
 #include "lie/so3.h"
+#include "solver/epipolar_pose.h"
 #include "solver/median.h"
 #include "solver/ordering.h"
 #include "solver/residuals.h"
@@ -142,7 +143,7 @@ VisionSeed::Pair VisionSeed::ChoosePair() const {
   return best;
 }
 
-// Relative pose of a frame pair from the epipolar residual (EpipolarCost,
+// Relative pose of a frame pair from the epipolar residual (RefineEpipolarPose,
 // Huber at 3 sigma), several starts: the rotation guess (chained Wahba) with
 // the linear baseline direction for it (the unit t minimising
 // sum ((d_a x R d_b) . t)^2) and with each coordinate axis, plus the
@@ -189,9 +190,10 @@ bool VisionSeed::RelativePose(const Pair& pr, const Mat3& R_guess, Mat3* R_ab, V
     t_starts.push_back(LinearBaseline(R0, da, db));
     for (const Vec3& t0 : t_starts) {
       Vec3 phi = Vec3::Zero(), t = t0.normalized();
-      const ceres::Solver::Summary summary =
-          RefineEpipolarPose(R0, da, db, w, 50, "init: seed relative pose", &phi, &t);
-      if (!summary.IsSolutionUsable()) continue;
+      EpipolarPoseOptions eo;
+      eo.max_iterations = 50;
+      const EpipolarPoseSummary summary = RefineEpipolarPose(R0, da, db, w, &phi, &t, eo);
+      if (!summary.usable) continue;
       const Mat3 R = R0 * SO3d::exp(phi).matrix();
       for (double sign : {1.0, -1.0}) {
         const Vec3 ts = sign * t;

@@ -6,6 +6,7 @@
 
 #include "ceres/ceres.h"
 #include "lie/so3.h"
+#include "solver/epipolar_pose.h"
 #include "solver/median.h"
 #include "solver/residuals.h"
 
@@ -91,10 +92,9 @@ std::vector<RelativeRotation> VisualRelativeRotations(const SolverInput& in, con
         rr.R_ab = Rw;
       } else {
         Vec3 phi = Vec3::Zero(), t = LinearBaseline(R0, da, db).normalized();
-        const ceres::Solver::Summary summary =
-            RefineEpipolarPose(R0, da, db, std::vector<double>(n, 1.0 / sigma_ang), 30,
-                               "init: pair rotation", &phi, &t);
-        if (!summary.IsSolutionUsable() || phi.norm() > 5.0 * M_PI / 180.0) continue;
+        const EpipolarPoseSummary summary =
+            RefineEpipolarPose(R0, da, db, std::vector<double>(n, 1.0 / sigma_ang), &phi, &t);
+        if (!summary.usable || phi.norm() > 5.0 * M_PI / 180.0) continue;
         rr.R_ab = R0 * SO3d::exp(phi).matrix();
         rr.sigma_rad *= 3.0;
         rr.epipolar = true;

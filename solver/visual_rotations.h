@@ -12,7 +12,8 @@
 namespace pt {
 
 // Visual relative rotations of the frame pairs (k, k + s), s = 1, 2, 4, 8 (gyro_bias_init.h):
-// R_ab from the epipolar pose (EpipolarCost, Huber 3, rotation started at the
+// R_ab from the epipolar pose (RefineEpipolarPose, epipolar_pose.h: the
+// EpipolarCost residuals, Huber 3, rotation started at the
 // gyro's R_guess[a]^T R_guess[b], the baseline at the linear solution for it)
 // when the median bearing angle left after the pair's Wahba rotation is at
 // least min_parallax_rad, the Wahba rotation (two reweighting rounds, as
