@@ -18,9 +18,9 @@
 #include "solver/init_costs.h"
 #include "solver/init_gyro.h"
 #include "solver/init_rays.h"
+#include "solver/init_subset.h"
 #include "solver/median.h"
 #include "solver/ordering.h"
-#include "solver/triangulate.h"
 #include "solver/residuals.h"
 #include "solver/vision_seed.h"
 
@@ -106,82 +106,6 @@ void AddDepthPriors(const std::vector<bool>& has_point, double d0, std::vector<d
         new ceres::AutoDiffCostFunction<InitDepthPrior, 1, 1>(new InitDepthPrior{d0}), nullptr,
         &(*rho)[j]);
     problem->SetParameterLowerBound(&(*rho)[j], 0, kMinRho);
-  }
-}
-
-// The landmarks the IMU-aided stages A-C use (speed, issue 17): the
-// stages need the shot's geometry, not every track of it, and their cost is
-// per observation (the init was 51 % of a 96-frame focus pull's solve, 82k
-// observations, ~860 a frame, in two or three passes of A-C). Greedy, longest
-// tracks first (ties by landmark index, deterministic): a landmark is taken
-// while one of its frames has fewer than kInitPointsPerFrame taken
-// landmarks; every frame keeps min(its own, kInitPointsPerFrame) at least.
-// The others get their inverse depth from the init's poses afterwards
-// (FillUntakenDepths). Shots with fewer than 2x the cap's observations per
-// frame are taken whole.
-constexpr int kInitPointsPerFrame = 120;
-
-std::vector<bool> InitLandmarkSubset(const SolverInput& input, const Rays& rays,
-                                     const std::vector<bool>& has_point) {
-  const int nf = int(input.frames.size());
-  const int nl = int(has_point.size());
-  std::vector<std::vector<int>> frames_of(nl);
-  for (size_t i = 0; i < input.observations.size(); ++i) {
-    const int j = input.observations[i].landmark_index;
-    if (has_point[j] && rays.ok[i]) frames_of[j].push_back(input.observations[i].frame_index);
-  }
-  size_t n_obs = 0;
-  for (const auto& f : frames_of) n_obs += f.size();
-  if (nf == 0 || n_obs < size_t(2 * kInitPointsPerFrame) * size_t(nf)) return has_point;
-  std::vector<int> order;
-  for (int j = 0; j < nl; ++j) {
-    if (has_point[j]) order.push_back(j);
-  }
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    return frames_of[a].size() > frames_of[b].size();
-  });
-  std::vector<int> taken(nf, 0);
-  std::vector<bool> use(nl, false);
-  for (int j : order) {
-    bool needed = false;
-    for (int k : frames_of[j]) needed = needed || taken[k] < kInitPointsPerFrame;
-    if (!needed) continue;
-    use[j] = true;
-    for (int k : frames_of[j]) ++taken[k];
-  }
-  return use;
-}
-
-// Inverse depths of the landmarks the stages did not use (has_point but not
-// taken), from the init's poses: the midpoint of their rays (triangulate.h,
-// the keyframed pass's conditioning), in front of every ray; else the
-// default depth, as the depth prior leaves a point without parallax.
-void FillUntakenDepths(const SolverInput& input, const Rays& rays,
-                       const std::vector<bool>& has_point, const std::vector<bool>& taken,
-                       const std::vector<Mat3>& R, const std::vector<Vec3>& p, double d0,
-                       std::vector<double>* rho) {
-  const int nl = int(has_point.size());
-  std::vector<std::vector<Vec3>> o(nl), d(nl);
-  for (size_t i = 0; i < input.observations.size(); ++i) {
-    const int j = input.observations[i].landmark_index;
-    if (!has_point[j] || taken[j] || !rays.ok[i]) continue;
-    const int k = input.observations[i].frame_index;
-    o[j].push_back(p[k] + R[k] * rays.o_B[i]);
-    d[j].push_back(R[k] * rays.d_B[i]);
-  }
-  for (int j = 0; j < nl; ++j) {
-    if (!has_point[j] || taken[j]) continue;
-    (*rho)[j] = 1.0 / d0;
-    const int f = rays.first_obs[j];
-    if (f < 0 || o[j].size() < 2) continue;
-    Vec3 P;
-    if (!TriangulateMidpoint(o[j], d[j], MidpointConditioning{}, &P) ||
-        !InFrontOfRays(o[j], d[j], P)) {
-      continue;
-    }
-    const int kf = input.observations[f].frame_index;
-    const double depth = (P - p[kf] - R[kf] * rays.o_B[f]).dot(R[kf] * rays.d_B[f]);
-    if (depth > 0) (*rho)[j] = std::max(1.0 / depth, kMinRho);
   }
 }
 
