@@ -28,7 +28,7 @@
 #include "cli/progress.h"
 #include "datasets_synth/synth.h"
 #include "eval/eval.h"
-#include "solver/align.h"
+#include "eval/align.h"
 #include "solver/outputs.h"
 #include "solver/solve.h"
 

@@ -2,7 +2,7 @@
 // SOLVE_DIR`; docs/eval.md).
 //
 // Trajectory. SOLVE_DIR/camera.csv and SHOT/truth/camera.csv are matched by
-// frame number. What the solve leaves free is aligned with solver/align.h's
+// frame number. What the solve leaves free is aligned with eval/align.h's
 // AlignAndScore (one alignment implementation in the project):
 //   IMU-aided (kYawTranslation): b ~= Rz(psi) a + t
 //   vision-only (kSimilarity):   b ~= s R a + t, Umeyama on the positions
@@ -45,7 +45,7 @@
 
 #include "core/result.h"
 #include "core/tracks_csv.h"
-#include "solver/align.h"
+#include "eval/align.h"
 
 namespace pt::eval {
 

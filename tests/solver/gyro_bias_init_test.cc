@@ -25,7 +25,7 @@
 #include "eval/eval.h"
 #include "imu/preintegration.h"
 #include "lie/so3.h"
-#include "solver/align.h"
+#include "eval/align.h"
 #include "solver/gyro_bias_init.h"
 #include "solver/outputs.h"
 #include "solver/solve.h"

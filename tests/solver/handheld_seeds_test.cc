@@ -25,7 +25,7 @@
 #include <stdexcept>
 
 #include "datasets_synth/synth.h"
-#include "solver/align.h"
+#include "eval/align.h"
 #include "solver/outputs.h"
 #include "solver/solve.h"
 #include "tests/solver/consistency_util.h"

@@ -15,7 +15,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "solver/align.h"
+#include "eval/align.h"
 #include "solver/outputs.h"
 #include "solver/solve.h"
 #include "tests/solver/solver_test_util.h"

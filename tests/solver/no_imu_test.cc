@@ -24,7 +24,7 @@
 
 #include "datasets_synth/synth.h"
 #include "eval/eval.h"
-#include "solver/align.h"
+#include "eval/align.h"
 #include "solver/outputs.h"
 #include "solver/solve.h"
 

@@ -30,7 +30,7 @@
 
 #include "datasets_synth/synth.h"
 #include "eval/eval.h"
-#include "solver/align.h"
+#include "eval/align.h"
 #include "solver/outputs.h"
 #include "solver/solve.h"
 #include "tests/solver/consistency_util.h"

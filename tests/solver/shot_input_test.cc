@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "solver/align.h"
+#include "eval/align.h"
 #include "solver/shot_input.h"
 
 namespace pt {

@@ -19,7 +19,7 @@
 #include "datasets_synth/render.h"
 #include "datasets_synth/synth.h"
 #include "imageio/image_io.h"
-#include "solver/align.h"
+#include "eval/align.h"
 #include "solver/outputs.h"
 #include "solver/solve.h"
 #include "tracker/plate.h"

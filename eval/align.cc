@@ -1,4 +1,4 @@
-#include "solver/align.h"
+#include "eval/align.h"
 
 #include <Eigen/SVD>
 #include <cmath>
