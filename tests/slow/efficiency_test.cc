@@ -30,7 +30,8 @@
 // 16 (1.47); td 72.4 of 24, above its interval (53.6): focus_pull seeds 5-7
 // miss td by -2.1 / -3.2 / -2.3 ms against sigmas of 0.62-0.66 ms (3.2-5.2
 // sigma), handheld and nodal_pan within 2.2 sigma. So this test fails today
-// on focus_pull's td (docs/solver.md "Statistical efficiency").
+// on focus_pull's td. At 8c35e4c (the init's speed-up) 5.7 min idle, the same
+// verdict: pooled 1.28, td 71.1 of 24 (the same three seeds).
 #include <gtest/gtest.h>
 
 #include <cmath>
