@@ -45,18 +45,39 @@ double PeakRssMb() {
   return double(u.ru_maxrss) / 1024.0;  // Linux: kilobytes
 }
 
+// Generates `so` into `shot` (kept when `reuse` and already there); false
+// with the benchmark skipped when the generator fails.
+bool GenerateShot(benchmark::State& state, const pt::synth::SynthOptions& so,
+                  const std::string& shot, bool reuse) {
+  if (reuse && std::filesystem::exists(shot + "/truth/params.json")) return true;
+  const pt::Status gen = pt::synth::GenerateSynthShot(so, shot);
+  if (!gen.ok()) state.SkipWithError(gen.error().c_str());
+  return gen.ok();
+}
+
+// Solves `shot` once per benchmark iteration into *res, *wall_s the last
+// iteration's wall time; false with the benchmark skipped on an error.
+bool SolveEachIteration(benchmark::State& state, const std::string& shot,
+                        const pt::SolveOptions& opt, pt::SolveResult* res, double* wall_s) {
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto r = pt::SolveShot(shot, opt);
+    *wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!r.ok()) {
+      state.SkipWithError(r.error().c_str());
+      return false;
+    }
+    *res = std::move(r.value());
+  }
+  return true;
+}
+
 // Solves `shot` once per benchmark iteration; the label says what the solve
 // did (a label: a double counter printed garbage with this benchmark build).
 void RunSolve(benchmark::State& state, const std::string& shot, const pt::SolveOptions& opt) {
   pt::SolveResult res;
-  for (auto _ : state) {
-    auto r = pt::SolveShot(shot, opt);
-    if (!r.ok()) {
-      state.SkipWithError(r.error().c_str());
-      return;
-    }
-    res = std::move(r.value());
-  }
+  double wall = 0;
+  if (!SolveEachIteration(state, shot, opt, &res, &wall)) return;
   char label[192];
   std::snprintf(label, sizeof(label),
                 "observations=%d inliers=%d rms_px=%.4f keyframe_stride=%d keyframes=%d "
@@ -88,11 +109,7 @@ void BM_SolveCraneLong(benchmark::State& state) {
   pt::synth::SynthOptions so;
   so.scenario = "crane_long";
   so.frames = frames;
-  const pt::Status gen = pt::synth::GenerateSynthShot(so, shot);
-  if (!gen.ok()) {
-    state.SkipWithError(gen.error().c_str());
-    return;
-  }
+  if (!GenerateShot(state, so, shot, /*reuse=*/false)) return;
   pt::SolveOptions opt;
   opt.num_threads = 2;
   RunSolve(state, shot, opt);
@@ -150,29 +167,14 @@ void BM_SolveScenario(benchmark::State& state, const std::string& scenario) {
     return;
   }
   const std::string shot = "/tmp/pupiltrack_bench_" + scenario;
-  if (!std::filesystem::exists(shot + "/truth/params.json")) {
-    pt::synth::SynthOptions so;  // the member defaults: the ideal take, seed 1
-    so.scenario = scenario;
-    const pt::Status gen = pt::synth::GenerateSynthShot(so, shot);
-    if (!gen.ok()) {
-      state.SkipWithError(gen.error().c_str());
-      return;
-    }
-  }
+  pt::synth::SynthOptions so;  // the member defaults: the ideal take, seed 1
+  so.scenario = scenario;
+  if (!GenerateShot(state, so, shot, /*reuse=*/true)) return;
   pt::SolveOptions opt;
   opt.num_threads = 2;
   pt::SolveResult res;
   double wall = 0;
-  for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
-    auto r = pt::SolveShot(shot, opt);
-    wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (!r.ok()) {
-      state.SkipWithError(r.error().c_str());
-      return;
-    }
-    res = std::move(r.value());
-  }
+  if (!SolveEachIteration(state, shot, opt, &res, &wall)) return;
   const double obs = std::max(1, res.observations);
   auto ratio = [&](double seconds) { return seconds * 1e6 / obs / g_bal_us_per_obs; };
   std::string label;
