@@ -96,6 +96,10 @@ struct ParameterDetermination {
   double prior_sigma = 0;
   double data_information_ratio = 0;  // meaningful only with a prior
   std::string status;
+  // Why the status is not the covariance's own (empty: it is): the verdict
+  // overrides it where the shot cannot determine the scalar although the
+  // covariance claims it does (ApplyVerdictToDetermination, solver/verdict.h).
+  std::string status_note;
 };
 constexpr double kWeakDataRatio = 3.0;
 constexpr double kNoDataRatio = 0.1;

@@ -194,12 +194,7 @@ Status WriteReportJson(const std::string& path, const SolverInput& in, const Sol
     nlohmann::json params = nlohmann::json::array();
     for (const ParameterDetermination& d : res.uncertainty.determination) {
       nlohmann::json e = {{"name", d.name}, {"sigma", Num(d.sigma)}, {"status", d.status}};
-      if (d.name == "td" && res.verdict.static_camera) {
-        // The covariance's td information at rest is the sensor noise's
-        // (solver/verdict.h "static").
-        e["status"] = "not determined";
-        e["status_note"] = "static camera: td needs motion (verdict)";
-      }
+      if (!d.status_note.empty()) e["status_note"] = d.status_note;
       if (d.prior_sigma > 0) {
         e["prior_sigma"] = Num(d.prior_sigma);
         e["data_information_ratio"] = Num(d.data_information_ratio);

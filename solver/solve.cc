@@ -21,6 +21,7 @@ Result<SolveResult> SolveLoaded(const SolverInput& in, const SolveOptions& opt) 
   if (res.ok()) {
     if (opt.use_imu) res->imu_windows = ReportImuWindows(in, opt, res.value());
     res->verdict = AssessSolve(in, res.value(), opt.use_imu);
+    ApplyVerdictToDetermination(res->verdict, &res->uncertainty);
     const SolveVerdict& v = res->verdict;
     if (v.points_depth_undetermined > 0 && !(v.median_parallax_deg < VerdictOptions{}.min_parallax_deg)) {
       res->warnings.push_back(

@@ -309,4 +309,20 @@ SolveVerdict AssessSolve(const SolverInput& in, const SolveResult& res, bool use
   return v;
 }
 
+void ApplyVerdictToDetermination(const SolveVerdict& v, SolveUncertainty* u) {
+  auto named = [&](const char* n) {
+    return std::find(v.not_determined.begin(), v.not_determined.end(), n) != v.not_determined.end();
+  };
+  for (ParameterDetermination& d : u->determination) {
+    if (d.name == "td_s" && named("td") && d.status != "not determined") {
+      d.status = "not determined";
+      d.status_note = v.static_camera ? "static camera: td needs motion (verdict \"static\")"
+                                      : "the verdict names td not determined";
+    } else if (d.name == "scale_relative" && named("scale") && d.status == "determined") {
+      d.status = "weak";
+      d.status_note = "relative sigma above the verdict's bound (verdict \"scale\")";
+    }
+  }
+}
+
 }  // namespace pt

@@ -63,7 +63,8 @@
 
 namespace pt {
 
-struct SolveResult;  // solver/solve.h (which holds a SolveVerdict)
+struct SolveResult;       // solver/solve.h (which holds a SolveVerdict)
+struct SolveUncertainty;  // solver/state.h
 
 struct VerdictOptions {
   double failed_unsolved_fraction = 0.2;
@@ -113,5 +114,13 @@ int VerdictExitCode(VerdictLevel level);
 
 SolveVerdict AssessSolve(const SolverInput& input, const SolveResult& result, bool use_imu,
                          const VerdictOptions& options = VerdictOptions());
+
+// The verdict's "not determined" applied to the covariance's statuses
+// (uncertainty->determination, report.json "determination"), where the
+// covariance alone cannot see it: "td" marks "td_s" not determined (a static
+// camera: its covariance sigma is the sensor noise's, not a measurement of
+// td), "scale" marks "scale_relative" weak. Each changed entry gets a
+// status_note naming the verdict's check. Other entries are left as they are.
+void ApplyVerdictToDetermination(const SolveVerdict& verdict, SolveUncertainty* uncertainty);
 
 }  // namespace pt

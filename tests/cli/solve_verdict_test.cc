@@ -132,9 +132,14 @@ TEST(SolveVerdict, StaticCameraIsDegradedAndSaysWhatIsNotDetermined) {
   bool td = false;
   for (const auto& n : v["not_determined"]) td = td || n == "td";
   EXPECT_TRUE(td) << v.dump(1);
+  bool td_listed = false;
   for (const auto& p : j["determination"]["parameters"]) {
-    if (p["name"] == "td") EXPECT_EQ(p["status"], "not determined") << p.dump();
+    if (p["name"] != "td_s") continue;
+    td_listed = true;
+    EXPECT_EQ(p["status"], "not determined") << p.dump();
+    EXPECT_TRUE(p.contains("status_note")) << p.dump();
   }
+  EXPECT_TRUE(td_listed) << j["determination"].dump(1);
   // What it does determine: the rotations, up to the tilt, which rests on the
   // accelerometer-bias prior (within 3 of the tilt sigma the report gives).
   const fs::path ev = out / "eval.json";

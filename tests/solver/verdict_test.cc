@@ -11,7 +11,8 @@
 //  - a 5 m jump in a 0.1 m-a-frame path -> degraded "jump" (a 2 m one,
 //    20x the median step, is not: the bound is 25x);
 //  - a static camera (every centre the same) -> degraded "parallax",
-//    structure not determined;
+//    structure not determined, and td's determination status overridden
+//    (ApplyVerdictToDetermination);
 //  - inlier RMS 3 px / 40 px -> degraded / failed "residuals";
 //  - 40 % of the observations outliers -> degraded "inliers", 60 % -> failed;
 //  - the covariance not computed -> degraded "uncertainty";
@@ -142,6 +143,40 @@ TEST(Verdict, StaticCameraHasNoParallax) {
   const SolveVerdict vo = AssessSolve(c.in, c.res, false);
   EXPECT_NE(std::find(vo.not_determined.begin(), vo.not_determined.end(), "positions"),
             vo.not_determined.end());
+}
+
+// The verdict's "not determined" reaches the covariance's statuses (the
+// report's "determination"): a static camera's td sigma is the sensor
+// noise's, so "td_s" must read "not determined" although the covariance
+// gave it a finite sigma; a moving camera's td is left as the covariance says.
+TEST(Verdict, StaticCameraMarksTdNotDeterminedInTheDetermination) {
+  auto determination = [] {
+    SolveUncertainty u;
+    u.determination.push_back(DetermineParameter("td_s", 1e-6, 0.05, false));
+    u.determination.push_back(DetermineParameter("gyro_bias_x", 1e-10, 0.01, false));
+    u.determination.push_back(DetermineParameter("scale_relative", 1e-6, 0.0, false));
+    return u;
+  };
+  Case c = Build();
+  {
+    const SolveVerdict moving = AssessSolve(c.in, c.res, true);
+    SolveUncertainty u = determination();
+    ApplyVerdictToDetermination(moving, &u);
+    for (const auto& d : u.determination) {
+      EXPECT_EQ(d.status, "determined") << d.name;
+      EXPECT_TRUE(d.status_note.empty()) << d.name;
+    }
+  }
+  for (int k = 0; k < 12; ++k) Place(&c, k, Eigen::Vector3d(0.2, 0, 0));
+  const SolveVerdict v = AssessSolve(c.in, c.res, true);
+  ASSERT_TRUE(v.static_camera);
+  SolveUncertainty u = determination();
+  ASSERT_EQ(u.determination[0].status, "determined");
+  ApplyVerdictToDetermination(v, &u);
+  EXPECT_EQ(u.determination[0].status, "not determined");
+  EXPECT_NE(u.determination[0].status_note.find("static"), std::string::npos);
+  EXPECT_EQ(u.determination[1].status, "determined");  // the gyro bias is, at rest
+  EXPECT_TRUE(u.determination[1].status_note.empty());
 }
 
 TEST(Verdict, SeveralSignsTogetherFail) {
