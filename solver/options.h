@@ -48,6 +48,11 @@ struct SolveOptions {
     // flagged, none a glitch, 5.3 cm).
     bool gyro_check = true;
     double default_depth_m = 10.0;  // prior depth of points without parallax
+    // When no gyro-bias candidate gives a plausible alignment, start again
+    // from the vision-only structure's rotations (vi_init.cc
+    // VisionStructureStart, issue 13) before going on from the least
+    // implausible one.
+    bool retry_from_vision_structure = true;
   } init;
 
   // The measurement model and the priors (init, bundle adjustment, outliers).

@@ -29,6 +29,14 @@
 //    c. "zero": the former init.
 //    Order: zero first unless a candidate lies beyond 3 gyro_bias_prior_sigma,
 //    then a, b, c (GyroBiasCandidates in init_gyro.h says why).
+//    None plausible: another start (VisionStructureStart, issue 13;
+//    SolveOptions::init.retry_from_vision_structure): the rotations of the
+//    vision-only structure (the --no-imu init below) instead of the gyro
+//    chain, the windows at the vision candidate's b_g and td, stages 2-4
+//    from there; kept if plausible or less implausible (a 2 s IMU gap on a
+//    96-frame handheld: the gyro chain's best |b_a| 0.79 m/s^2 and ray sigma
+//    2.15 px, failed; from the structure |b_a| 0.06, 0.38 px, solved at 0.55
+//    mm). The stages: solver/init_stages.h.
 //    The kept b_g goes into the state (every frame's b_g), and the kept
 //    candidate's td (the full solve refines it).
 // 2. Vision stage (A): structure and positions up to scale, rotations fixed:

@@ -14,7 +14,8 @@
 //  - a pure rotation with the entrance pupil off the pivot (nodal_pan): the
 //    rotations' shape < 0.05 deg;
 //  - an IMU gap of 2 s (48 polls dropped with their bursts, 96 frames):
-//    every frame solved at < 2 mm, or failed clearly (exit 3; today's);
+//    good, every frame solved at < 2 mm (0.55 mm), the tilt within 3 of its
+//    sigmas, the init's start from the vision-only structure named;
 //  - a 50 ms time offset: td within 4 of its sigmas of 50 ms;
 //  - gyro saturation in a whip (full scale 1.5 rad/s on the handheld, whose
 //    rate peaks above it; 113 samples clipped): the saturation named, every
@@ -147,13 +148,20 @@ TEST(HostileSolve, ImuGapOfTwoSeconds) {
   for (int p = 30; p < 78; ++p) polls += " " + std::to_string(p);
   const fs::path shot = Synth("imu_gap", "--scenario handheld --frames 96 --drop-polls" + polls);
   const Solved s = SolveAndScore(shot);
-  // Solved to the truth, or failed clearly (exit 3). Today: failed (24 of
-  // 96 frames unsolved, rotations 60 deg off: the init does not recover the
-  // gap; issue 15 note).
-  if (s.code != 3) {
-    EXPECT_EQ(s.report["frames"]["solved"], 96) << s.output;
-    EXPECT_LT(PositionMm(s), 2.0);
-  }
+  // Solved to the truth. Before the init's start from the vision-only
+  // structure (vi_init.cc VisionStructureStart, issue 13): failed, exit 3
+  // (23-24 of 96 frames unsolved, rotations 60 deg off): the gyro chain
+  // bridged the gap with the pairs' Wahba rotations and no gyro-bias
+  // candidate gave a plausible alignment (|b_a| 0.79 m/s^2, ray sigma 2.15
+  // px). Now: 96/96, 0.55 mm, good.
+  EXPECT_EQ(s.code, 0) << s.output;
+  EXPECT_EQ(s.report["frames"]["solved"], 96) << s.output;
+  EXPECT_LT(PositionMm(s), 2.0);
+  EXPECT_NE(s.output.find("started again from the vision-only structure"), std::string::npos)
+      << s.output;
+  ASSERT_FALSE(s.eval.is_null());
+  EXPECT_LT(s.eval["gravity_rmse_deg"].get<double>(),
+            3.0 * s.report["gravity_tilt"]["sigma_deg"].get<double>());
 }
 
 TEST(HostileSolve, FiftyMillisecondTimeOffset) {
