@@ -1,6 +1,7 @@
 #include "solver/residuals.h"
 
 #include <cstdlib>
+#include <string>
 #include <iostream>
 
 #include "lie/manifold.h"
@@ -59,8 +60,19 @@ bool ReprojectionSimilarityCost::Evaluate(double const* const* parameters, doubl
 }
 
 void LogCeresSummary(const char* stage, const ceres::Solver::Summary& summary) {
-  if (std::getenv("PUPILTRACK_CERES_REPORT") == nullptr) return;
+  const char* env = std::getenv("PUPILTRACK_CERES_REPORT");
+  if (env == nullptr) return;
   std::cerr << "=== Ceres: " << stage << " ===\n" << summary.FullReport() << "\n";
+  if (std::string(env) == "iterations") {
+    // Each iteration: cost, its change, the step's norm, the trust region
+    // radius, the linear solver's time and whether the step was taken.
+    for (const ceres::IterationSummary& it : summary.iterations) {
+      std::cerr << "  iter " << it.iteration << " cost " << it.cost << " change " << it.cost_change
+                << " |step| " << it.step_norm << " radius " << it.trust_region_radius
+                << " linear " << it.linear_solver_iterations << " in " << it.step_solver_time_in_seconds
+                << " s" << (it.step_is_successful ? "" : " (rejected)") << "\n";
+    }
+  }
 }
 
 }  // namespace pt
