@@ -75,8 +75,7 @@ std::vector<GyroCandidate> GyroBiasCandidates(const SolverInput& input, const So
                                               const GyroChain& chain0, InitReport* report,
                                               std::vector<RelativeRotation>* rel_out) {
   const int nf = int(input.frames.size());
-  const double sigma =
-      options.model.noise_px > 0 ? options.model.noise_px : options.model.initial_noise_px;
+  const double sigma = options.model.StartNoisePx();
   double f_px = 0;
   for (int k = 0; k < nf; ++k) f_px += input.cameras[k].f_px();
   f_px /= std::max(1, nf);

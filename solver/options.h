@@ -54,6 +54,9 @@ struct SolveOptions {
   struct Model {
     double noise_px = 0.0;          // track noise sigma (px per axis); 0: estimated (MAD)
     double initial_noise_px = 0.5;  // sigma used before it is estimated
+    // The track noise sigma (px) the solve starts from: noise_px when given
+    // (> 0), else initial_noise_px (until the MAD estimate replaces it).
+    double StartNoisePx() const { return noise_px > 0 ? noise_px : initial_noise_px; }
     ImuNoiseParams imu_noise;       // documented MEMS class (imu/imu_noise.h)
     // Priors on the first frame's biases, 1 sigma: a factory-calibrated MEMS
     // class (K61 calibration leaves a few mg of accelerometer bias). On a short

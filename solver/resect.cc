@@ -75,7 +75,7 @@ ResectOutcome ResectFrames(const SolverInput& in, const SolveOptions& opt,
     if (views[o.landmark_index] - 1 < kResectMinOtherViews) continue;
     by_frame[o.frame_index].push_back(i);
   }
-  const double sigma = opt.model.noise_px > 0 ? opt.model.noise_px : opt.model.initial_noise_px;
+  const double sigma = opt.model.StartNoisePx();
   const double thr = opt.outliers.threshold * std::max(sigma, points_sigma_px);
   for (int k = 1; k < nf; ++k) {
     if (!needs[k] || !s.frame_valid[k]) continue;

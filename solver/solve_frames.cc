@@ -93,7 +93,7 @@ Result<SolveResult> SolveEveryFrame(const SolverInput& in, const SolveOptions& o
   ComputeResiduals(in, s, &r, &ok);
   std::vector<bool> use = ok;
 
-  double sigma = opt.model.noise_px > 0 ? opt.model.noise_px : opt.model.initial_noise_px;
+  double sigma = opt.model.StartNoisePx();
   // Stage 1: solve from the initialisation (the outlier rounds below rebuild
   // the problem, i.e. relinearise the preintegration at the new biases and td).
   t0 = SolveClock::now();

@@ -136,8 +136,7 @@ Status RunStages(const SolverInput& input, const SolveOptions& options, const Ra
   const bool imu = options.use_imu;
   const int nf = int(input.frames.size());
   const int nl = int(input.track_ids.size());
-  const double sigma =
-      options.model.noise_px > 0 ? options.model.noise_px : options.model.initial_noise_px;
+  const double sigma = options.model.StartNoisePx();
   const double d0 = options.init.default_depth_m;
   InitReport* rep = &sol->rep;
   std::vector<Mat3>& R = sol->R;
@@ -436,8 +435,7 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
   const int nf = int(input.frames.size());
   const int nl = int(input.track_ids.size());
   if (nf < 2) return Status::Fail("initialisation: fewer than 2 frames");
-  const double sigma =
-      options.model.noise_px > 0 ? options.model.noise_px : options.model.initial_noise_px;
+  const double sigma = options.model.StartNoisePx();
   const Rays rays = BodyRays(input);
 
   std::vector<bool> has_point(nl, false);
