@@ -21,21 +21,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
 
-#include "datasets_synth/synth.h"
-#include "eval/eval.h"
 #include "imu/preintegration.h"
-#include "solver/outputs.h"
-#include "solver/solve.h"
+#include "tests/solver/synth_solve_util.h"
 
 namespace pt {
 namespace {
-
-namespace fs = std::filesystem;
 
 struct Outcome {
   double position_rmse_m = 0;
@@ -48,28 +42,15 @@ Outcome SolveCase(const std::string& name, int seed, const std::vector<int>& dro
   const std::string dir =
       std::string(PT_BINARY_DIR) + "/test_scratch/solver_dropped_polls/" + name + "_" +
       std::to_string(seed);
-  const std::string shot = dir + "/shot", out = dir + "/out";
+  synth::SynthOptions so;
+  so.scenario = "handheld";
+  so.frames = 48;
+  so.seed = uint64_t(seed);
+  so.drop_polls = drops;
+  const SolvedSynth s = SolveSynth(so, SolveOptions{}, dir + "/shot", dir + "/out");
+  const SolveResult* r = &s.result;
+  const eval::EvalResult* ev = &s.ev;
   Outcome o;
-  if (!fs::exists(shot + "/truth/params.json")) {
-    synth::SynthOptions so;
-    so.scenario = "handheld";
-    so.frames = 48;
-    so.seed = uint64_t(seed);
-    so.drop_polls = drops;
-    fs::remove_all(shot);
-    const Status gs = synth::GenerateSynthShot(so, shot);
-    EXPECT_TRUE(gs.ok()) << gs.error();
-    if (!gs.ok()) return o;
-  }
-  SolveOptions opt;
-  SolverInput input;
-  auto r = SolveShot(shot, opt, &input);
-  EXPECT_TRUE(r.ok()) << r.error();
-  if (!r.ok()) return o;
-  EXPECT_TRUE(WriteSolveOutputs(out, input, r.value(), opt).ok());
-  auto ev = eval::EvaluateSolve(shot, out, eval::EvalOptions{});
-  EXPECT_TRUE(ev.ok()) << ev.error();
-  if (!ev.ok()) return o;
   o.position_rmse_m = ev->position_rmse_m;
   o.frames = int(r->frames.size());
   for (const auto& f : r->frames) o.solved += f.solved ? 1 : 0;
