@@ -9,32 +9,21 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <string>
 
-#include "datasets_synth/synth.h"
 #include "solver/frame_windows.h"
-#include "solver/shot_input.h"
+#include "tests/solver/synth_solve_util.h"
 
 namespace pt {
 namespace {
 
-namespace fs = std::filesystem;
-
+// The loaded shot only: these tests are of the windows, not of a solve.
 SolverInput HandheldInput() {
-  const std::string shot = std::string(PT_BINARY_DIR) + "/test_scratch/solver_frame_windows/shot";
-  if (!fs::exists(shot + "/truth/params.json")) {
-    synth::SynthOptions so;
-    so.scenario = "handheld";
-    so.frames = 24;
-    so.seed = 3;
-    fs::remove_all(shot);
-    const Status gs = synth::GenerateSynthShot(so, shot);
-    EXPECT_TRUE(gs.ok()) << gs.error();
-  }
-  auto in = LoadSolverInput(shot);
-  EXPECT_TRUE(in.ok()) << in.error();
-  return in.ok() ? std::move(in.value()) : SolverInput{};
+  synth::SynthOptions so;
+  so.scenario = "handheld";
+  so.frames = 24;
+  so.seed = 3;
+  return LoadSynth(so, std::string(PT_BINARY_DIR) + "/test_scratch/solver_frame_windows/shot");
 }
 
 double AngleRad(const SO3d& a, const SO3d& b) { return (a.inverse() * b).log().norm(); }
