@@ -17,19 +17,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
 #include <iostream>
 #include <random>
 
-#include "datasets_synth/synth.h"
-#include "eval/eval.h"
+#include "eval/align.h"
 #include "imu/preintegration.h"
 #include "lie/so3.h"
-#include "eval/align.h"
 #include "solver/gyro_bias_init.h"
-#include "solver/outputs.h"
-#include "solver/solve.h"
 #include "solver/vi_init.h"
+#include "tests/solver/synth_solve_util.h"
 
 namespace pt {
 namespace {
@@ -170,57 +166,43 @@ std::string ScratchDir(const std::string& name) {
 TEST(GyroBiasInit, EurocReplayMidFlightSolves) {
   const std::string shot = ScratchDir("mid_flight") + "/shot";
   const std::string out = ScratchDir("mid_flight") + "/out";
-  if (!std::filesystem::exists(shot + "/truth/params.json")) {
-    synth::SynthOptions so;
-    so.scenario = "euroc_replay";
-    so.replay.cut = "mid_flight";
-    so.seed = 1;
-    std::filesystem::remove_all(shot);
-    const Status gs = synth::GenerateSynthShot(so, shot);
-    ASSERT_TRUE(gs.ok()) << gs.error();
-  }
+  synth::SynthOptions so;
+  so.scenario = "euroc_replay";
+  so.replay.cut = "mid_flight";
+  so.seed = 1;
   SolveOptions opt;
   opt.num_threads = 2;
   InitReport init;
   {
-    // The init alone (its |g|).
-    auto in = LoadSolverInput(shot);
-    ASSERT_TRUE(in.ok()) << in.error();
+    // The init alone (its |g|), on the shot generated once here.
+    const SolverInput in = LoadSynth(so, shot);
     SolveState st;
-    ASSERT_TRUE(InitializeStates(in.value(), opt, &st, &init).ok());
+    ASSERT_TRUE(InitializeStates(in, opt, &st, &init).ok());
   }
-  SolverInput input;
-  auto r = SolveShot(shot, opt, &input);
-  ASSERT_TRUE(r.ok()) << r.error();
-  ASSERT_TRUE(WriteSolveOutputs(out, input, r.value(), opt).ok());
   // eval's default alignment (translation + yaw) and the rigid alignment
   // from the rotations (one constant rotation removed, then the
   // translation): the rotations' shape is gated on the latter.
-  auto ev = eval::EvaluateSolve(shot, out, eval::EvalOptions{});
-  ASSERT_TRUE(ev.ok()) << ev.error();
-  auto est = ReadCameraCsv(out + "/camera.csv");
-  auto truth = ReadCameraCsv(shot + "/truth/camera.csv");
-  ASSERT_TRUE(est.ok() && truth.ok());
-  const TrajectoryScore rig = AlignAndScore(*est, *truth, AlignMode::kRigidFromRotations);
+  const SolvedSynth s = SolveSynth(so, opt, shot, out);
+  const Trajectories tr = ReadTrajectories(s);
+  const TrajectoryScore rig = AlignAndScore(tr.estimate, tr.truth, AlignMode::kRigidFromRotations);
   int solved = 0;
-  for (const auto& f : r.value().frames) solved += f.solved ? 1 : 0;
+  for (const auto& f : s.result.frames) solved += f.solved ? 1 : 0;
   std::cerr << "mid_flight: init |g| " << init.gravity_norm << " (b_g from "
             << init.gyro_bias_source << ": " << init.gyro_bias.transpose() << "), ray sigma "
-            << init.vision_sigma_px << " / " << init.joint_sigma_px << " px; solved " << solved << "/"
-            << r.value().frames.size() << ", position RMSE " << ev.value().position_rmse_m * 100
-            << " cm (yaw + translation; tilt " << ev.value().gravity_rmse_deg << " deg, sigma "
-            << r.value().uncertainty.tilt_sigma_rad * 180.0 / M_PI << "), " << rig.position_rmse_m * 100
-            << " cm (rigid from the rotations), rotation shape " << rig.rotation_rmse_deg
-            << " deg, td "
-            << r.value().state.td_s * 1e3 << " ms\n";
+            << init.vision_sigma_px << " / " << init.joint_sigma_px << " px; solved " << solved
+            << "/" << s.result.frames.size() << ", position RMSE " << s.ev.position_rmse_m * 100
+            << " cm (yaw + translation; tilt " << s.ev.gravity_rmse_deg << " deg, sigma "
+            << s.result.uncertainty.tilt_sigma_rad * 180.0 / M_PI << "), "
+            << rig.position_rmse_m * 100 << " cm (rigid from the rotations), rotation shape "
+            << rig.rotation_rmse_deg << " deg, td " << s.result.state.td_s * 1e3 << " ms\n";
   EXPECT_NEAR(init.gravity_norm, 9.81, 0.5);
-  EXPECT_EQ(solved, int(r.value().frames.size()));
-  EXPECT_EQ(size_t(300), r.value().frames.size());
+  EXPECT_EQ(solved, int(s.result.frames.size()));
+  EXPECT_EQ(size_t(300), s.result.frames.size());
   // Position: the 1.5 cm target after yaw + translation is NOT met and not
   // asserted (1.59 cm): the error is the metric scale, -0.95 % against the
   // Vicon truth (docs/solver.md "Real recording: what limits the replay").
   // After a similarity the shape is within 1.0 mm: asserted at 2 mm.
-  const TrajectoryScore sim = AlignAndScore(*est, *truth, AlignMode::kSimilarity);
+  const TrajectoryScore sim = AlignAndScore(tr.estimate, tr.truth, AlignMode::kSimilarity);
   std::cerr << "mid_flight: after a similarity " << sim.position_rmse_m * 100 << " cm, scale "
             << sim.scale << "\n";
   EXPECT_LE(sim.position_rmse_m, 0.002);
@@ -230,21 +212,19 @@ TEST(GyroBiasInit, EurocReplayMidFlightSolves) {
   {
     SolveOptions vo = opt;
     vo.use_imu = false;
-    SolverInput vin;
-    auto vr = SolveShot(shot, vo, &vin);
-    ASSERT_TRUE(vr.ok()) << vr.error();
-    const std::string vout = ScratchDir("mid_flight") + "/out_no_imu";
-    ASSERT_TRUE(WriteSolveOutputs(vout, vin, vr.value(), vo).ok());
-    auto vest = ReadCameraCsv(vout + "/camera.csv");
-    ASSERT_TRUE(vest.ok());
-    const TrajectoryScore vsim = AlignAndScore(*vest, *truth, AlignMode::kSimilarity);
+    SynthSolveOptions unscored;
+    unscored.score = false;
+    const SolvedSynth v =
+        SolveSynth(so, vo, shot, ScratchDir("mid_flight") + "/out_no_imu", unscored);
+    const TrajectoryScore vsim =
+        AlignAndScore(ReadTrajectories(v).estimate, tr.truth, AlignMode::kSimilarity);
     std::cerr << "mid_flight --no-imu: after a similarity " << vsim.position_rmse_m * 100
               << " cm, rotations " << vsim.rotation_rmse_deg << " deg\n";
     EXPECT_LE(sim.position_rmse_m, vsim.position_rmse_m);
   }
   // Gravity within 3 reported tilt sigmas (0.205 deg against 0.078: 2.6;
   // 4.4 when the IMU noise factors were clamped at 30, the IMU overweighted).
-  EXPECT_LE(ev.value().gravity_rmse_deg, 3.0 * r.value().uncertainty.tilt_sigma_rad * 180.0 / M_PI);
+  EXPECT_LE(s.ev.gravity_rmse_deg, 3.0 * s.result.uncertainty.tilt_sigma_rad * 180.0 / M_PI);
 }
 
 }  // namespace
