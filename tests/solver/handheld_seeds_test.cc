@@ -16,54 +16,35 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
-#include <nlohmann/json.hpp>
-#include <stdexcept>
 
-#include "datasets_synth/synth.h"
 #include "eval/align.h"
-#include "solver/outputs.h"
-#include "solver/solve.h"
 #include "tests/solver/consistency_util.h"
+#include "tests/solver/synth_solve_util.h"
 
 namespace pt {
 namespace {
 
-struct SeedRun {
-  std::string dir;
-  SolverInput input;
-  SolveResult result;
-  nlohmann::json params;
-};
-
-// Generates and solves handheld seed `seed` once (cached: the per-seed test
-// and the NEES over seeds share the solves, in whichever order they run).
-const SeedRun& SolveSeed(int seed) {
-  static std::map<int, std::unique_ptr<SeedRun>> cache;
+// Generates (afresh) and solves handheld seed `seed` once (cached: the
+// per-seed test and the NEES over seeds share the solves, in whichever order
+// they run). Not scored by eval: the tests align the trajectories themselves.
+const SolvedSynth& SolveSeed(int seed) {
+  static std::map<int, std::unique_ptr<SolvedSynth>> cache;
   auto it = cache.find(seed);
   if (it != cache.end()) return *it->second;
-  auto run = std::make_unique<SeedRun>();
-  run->dir =
+  const std::string dir =
       std::string(PT_BINARY_DIR) + "/test_scratch/solver_handheld_seed" + std::to_string(seed);
   synth::SynthOptions so;
   so.scenario = "handheld";
   so.seed = uint64_t(seed);
-  std::filesystem::remove_all(run->dir);
-  const Status gs = synth::GenerateSynthShot(so, run->dir + "/shot");
-  if (!gs.ok()) throw std::runtime_error(gs.error());
   SolveOptions opt;
   opt.num_threads = 2;
-  auto r = SolveShot(run->dir + "/shot", opt, &run->input);
-  if (!r.ok()) throw std::runtime_error(r.error());
-  run->result = r.value();
-  const Status ws = WriteSolveOutputs(run->dir + "/out", run->input, run->result, opt);
-  if (!ws.ok()) throw std::runtime_error(ws.error());
-  std::ifstream pf(run->dir + "/shot/truth/params.json");
-  run->params = nlohmann::json::parse(pf);
+  SynthSolveOptions sso;
+  sso.keep_shot = false;
+  sso.score = false;
+  auto run = std::make_unique<SolvedSynth>(SolveSynth(so, opt, dir + "/shot", dir + "/out", sso));
   return *(cache[seed] = std::move(run));
 }
 
@@ -72,20 +53,17 @@ class HandheldSeed : public ::testing::TestWithParam<int> {};
 TEST_P(HandheldSeed, ConvergesToTruth) {
   const int seed = GetParam();
   synth::SynthOptions so;  // the generator's defaults (track noise)
-  const SeedRun& run = SolveSeed(seed);
-  const std::string& dir = run.dir;
-  const SolverInput& input = run.input;
+  const SolvedSynth& run = SolveSeed(seed);
   const SolveResult* r = &run.result;
 
-  auto est = ReadCameraCsv(dir + "/out/camera.csv");
-  auto truth = ReadCameraCsv(dir + "/shot/truth/camera.csv");
-  ASSERT_TRUE(est.ok() && truth.ok());
-  ASSERT_EQ(est->size(), input.frames.size());
-  const TrajectoryScore sc = AlignAndScore(*est, *truth, AlignMode::kYawTranslation);
-  const TrajectoryScore rig = AlignAndScore(*est, *truth, AlignMode::kRigidFromRotations);
+  const Trajectories tr = ReadTrajectories(run);
+  const std::vector<CameraRow>& est = tr.estimate;
+  ASSERT_EQ(est.size(), run.input.frames.size());
+  const TrajectoryScore sc = AlignAndScore(est, tr.truth, AlignMode::kYawTranslation);
+  const TrajectoryScore rig = AlignAndScore(est, tr.truth, AlignMode::kRigidFromRotations);
   // Diagnostic: yaw aligned from the rotations instead of the positions.
   const TrajectoryScore yaw_rot =
-      AlignAndScore(*est, *truth, AlignMode::kYawTranslation, /*min_spread_m=*/1e9);
+      AlignAndScore(est, tr.truth, AlignMode::kYawTranslation, /*min_spread_m=*/1e9);
   const double tilt_sigma_deg = r->uncertainty.tilt_sigma_rad * 180.0 / M_PI;
   std::cerr << "seed " << seed << ": position RMSE " << sc.position_rmse_m * 1e3
             << " mm, rotation RMSE " << sc.rotation_rmse_deg << " deg (tilt "
@@ -106,7 +84,7 @@ TEST(HandheldSeeds, NeesOverSeedsWithinChi2Interval) {
   double sum = 0;
   int n = 0;
   for (int seed = 1; seed <= 8; ++seed) {
-    const SeedRun& run = SolveSeed(seed);
+    const SolvedSynth& run = SolveSeed(seed);
     ASSERT_TRUE(run.result.uncertainty.covariance_ok) << seed;
     const double nees = TdBiasNees(run.result, run.params);
     const Eigen::Matrix<double, 7, 1> e = TdBiasError(run.result, run.params);
