@@ -29,10 +29,7 @@
 #include <map>
 #include <string>
 
-#include "datasets_synth/synth.h"
-#include "eval/eval.h"
-#include "solver/outputs.h"
-#include "solver/solve.h"
+#include "tests/solver/synth_solve_util.h"
 
 namespace pt {
 namespace {
@@ -50,14 +47,10 @@ Outcome SolveAndScore(const std::string& shot, const SolverInput& in, const std:
   if (std::getenv("PT_TEST_VERBOSE")) {
     opt.progress = [](const std::string& m) { std::cerr << m << "\n"; };
   }
-  auto r = SolveLoaded(in, opt);
-  EXPECT_TRUE(r.ok()) << r.error();
+  const SolvedSynth s = SolveLoadedSynth(shot, in, opt, out);
+  const SolveResult* r = &s.result;
+  const eval::EvalResult* ev = &s.ev;
   Outcome o;
-  if (!r.ok()) return o;
-  EXPECT_TRUE(WriteSolveOutputs(out, in, r.value(), opt).ok());
-  auto ev = eval::EvaluateSolve(shot, out, eval::EvalOptions{});
-  EXPECT_TRUE(ev.ok()) << ev.error();
-  if (!ev.ok()) return o;
   o.pos_mm = ev->position_rmse_m * 1e3;
   o.rot_deg = ev->rotation_rmse_deg;
   o.frames = int(r->frames.size());
@@ -74,18 +67,11 @@ SolverInput Load(int seed, std::string* shot) {
   const std::string dir = std::string(PT_BINARY_DIR) + "/test_scratch/solver_imu_glitch/seed" +
                           std::to_string(seed);
   *shot = dir + "/shot";
-  if (!fs::exists(*shot + "/truth/params.json")) {
-    synth::SynthOptions so;
-    so.scenario = "handheld";
-    so.frames = 48;
-    so.seed = uint64_t(seed);
-    fs::remove_all(*shot);
-    const Status st = synth::GenerateSynthShot(so, *shot);
-    EXPECT_TRUE(st.ok()) << st.error();
-  }
-  auto in = LoadSolverInput(*shot);
-  EXPECT_TRUE(in.ok()) << in.error();
-  return in.ok() ? std::move(in.value()) : SolverInput{};
+  synth::SynthOptions so;
+  so.scenario = "handheld";
+  so.frames = 48;
+  so.seed = uint64_t(seed);
+  return LoadSynth(so, *shot);
 }
 
 // The clean shot's solve of a seed, once for both tests.
