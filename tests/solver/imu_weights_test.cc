@@ -12,19 +12,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <map>
-#include <nlohmann/json.hpp>
 #include <random>
 
-#include "datasets_synth/synth.h"
-#include "eval/eval.h"
 #include "imu/preintegration.h"
-#include "solver/outputs.h"
-#include "solver/solve.h"
 #include "tests/solver/consistency_util.h"
+#include "tests/solver/synth_solve_util.h"
 
 namespace pt {
 namespace {
@@ -122,15 +116,9 @@ TEST(VarianceComponents, PreintegratedCovarianceSplitsBySensor) {
   EXPECT_LE((a.cov.topLeftCorner<3, 3>().norm()), 1e-15);
 }
 
-struct ShotRun {
-  SolveResult result;
-  eval::EvalResult ev;
-  nlohmann::json params;
-  int frames = 0;
-};
-
-// handheld, 48 frames, seed 1, the IMU densities and random walks times k.
-ShotRun SolveWithNoiseScale(double k, bool estimate = true) {
+// handheld, 48 frames, seed 1, the IMU densities and random walks times k
+// (generated afresh).
+SolvedSynth SolveWithNoiseScale(double k, bool estimate = true) {
   const std::string dir = std::string(PT_BINARY_DIR) + "/test_scratch/solver_imu_weights_x" +
                           std::to_string(k) + (estimate ? "" : "_fixed");
   synth::SynthOptions so;
@@ -138,29 +126,18 @@ ShotRun SolveWithNoiseScale(double k, bool estimate = true) {
   so.seed = 1;
   so.frames = 48;
   so.imu.ScaleNoise(k);
-  std::filesystem::remove_all(dir);
-  const Status gs = synth::GenerateSynthShot(so, dir + "/shot");
-  if (!gs.ok()) throw std::runtime_error(gs.error());
   SolveOptions opt;
   opt.num_threads = 2;
   opt.imu_noise_estimation.enabled = estimate;
-  SolverInput input;
-  auto r = SolveShot(dir + "/shot", opt, &input);
-  if (!r.ok()) throw std::runtime_error(r.error());
-  const Status ws = WriteSolveOutputs(dir + "/out", input, r.value(), opt);
-  if (!ws.ok()) throw std::runtime_error(ws.error());
-  auto ev = eval::EvaluateSolve(dir + "/shot", dir + "/out", eval::EvalOptions{});
-  if (!ev.ok()) throw std::runtime_error(ev.error());
-  ShotRun run{r.value(), ev.value(), {}, int(input.frames.size())};
-  std::ifstream pf(dir + "/shot/truth/params.json");
-  run.params = nlohmann::json::parse(pf);
-  return run;
+  SynthSolveOptions sso;
+  sso.keep_shot = false;
+  return SolveSynth(so, opt, dir + "/shot", dir + "/out", sso);
 }
 
 // The consistency checks of issue 5 (consistency_util.h, false alarm 0.1 %
 // each): td and the first-frame biases jointly (NEES, 7 dof), the tilt
 // within 3.29 sqrt(trace). Returns the NEES.
-double CheckConsistency(const ShotRun& run, const std::string& what, bool assert_them) {
+double CheckConsistency(const SolvedSynth& run, const std::string& what, bool assert_them) {
   SCOPED_TRACE(what);
   const SolveResult& r = run.result;
   EXPECT_TRUE(r.uncertainty.covariance_ok);
@@ -188,7 +165,7 @@ TEST(ImuNoiseEstimation, RecoversTheScaleOnHandheld) {
   // simulated IMU stream against the solver's preintegration: ~0.12 of the
   // assumed gyro variance, ~0.2 of the accelerometer one on this shot). The
   // residuals' variance is then K^2 + floor: independent errors add.
-  const ShotRun f = SolveWithNoiseScale(0.05);
+  const SolvedSynth f = SolveWithNoiseScale(0.05);
   ASSERT_TRUE(f.result.imu_noise_estimated);
   const double floor_a = f.result.imu_noise_estimate_accel,
                floor_g = f.result.imu_noise_estimate_gyro;
@@ -200,7 +177,7 @@ TEST(ImuNoiseEstimation, RecoversTheScaleOnHandheld) {
   std::map<double, ImuNoiseScale> got;
   for (const double k : {1.0 / 3.0, 1.0, 3.0}) {
     SCOPED_TRACE("K=" + std::to_string(k));
-    const ShotRun run = SolveWithNoiseScale(k);
+    const SolvedSynth run = SolveWithNoiseScale(k);
     const SolveResult& r = run.result;
     ASSERT_TRUE(r.imu_noise_estimated);
     got[k] = {r.imu_noise_estimate_accel, r.imu_noise_estimate_gyro};
@@ -231,7 +208,7 @@ TEST(ImuNoiseEstimation, RecoversTheScaleOnHandheld) {
                 tol(ea, r.imu_noise_scale_rel_sigma_accel, floor_a,
                     f.result.imu_noise_scale_rel_sigma_accel));
     // Accuracy stays within the issue's targets.
-    EXPECT_EQ(run.ev.matched_frames, run.frames);
+    EXPECT_EQ(run.ev.matched_frames, int(run.input.frames.size()));
     EXPECT_LE(run.ev.position_rmse_m, 2e-3);
     if (k == 3.0) CheckConsistency(run, "K=3 estimated", true);
   }
@@ -244,7 +221,7 @@ TEST(ImuNoiseEstimation, RecoversTheScaleOnHandheld) {
 // Without the estimate, K = 3 is inconsistent (the check above is not
 // vacuous): the NEES beyond its 99.9 % quantile on this shot.
 TEST(ImuNoiseEstimation, WithoutItK3IsOverconfident) {
-  const ShotRun run = SolveWithNoiseScale(3.0, false);
+  const SolvedSynth run = SolveWithNoiseScale(3.0, false);
   EXPECT_FALSE(run.result.imu_noise_estimated);
   EXPECT_EQ(run.result.imu_noise_scale_accel, 1.0);
   const double nees = CheckConsistency(run, "K=3 assumed", false);
