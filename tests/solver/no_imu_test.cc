@@ -19,14 +19,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
 #include <iostream>
 
-#include "datasets_synth/synth.h"
-#include "eval/eval.h"
-#include "eval/align.h"
-#include "solver/outputs.h"
-#include "solver/solve.h"
+#include "tests/solver/synth_solve_util.h"
 
 namespace pt {
 namespace {
@@ -47,27 +42,18 @@ TEST_P(NoImuSolve, MatchesTruthToTheNoiseLevel) {
   so.scenario = c.scenario;
   so.seed = 1;
   so.frames = c.frames;
-  std::filesystem::remove_all(dir);
-  const Status gs = synth::GenerateSynthShot(so, dir + "/shot");
-  ASSERT_TRUE(gs.ok()) << gs.error();
-
   SolveOptions opt;
   opt.use_imu = false;
   opt.num_threads = 2;
-  SolverInput input;
-  auto r = SolveShot(dir + "/shot", opt, &input);
-  ASSERT_TRUE(r.ok()) << r.error();
-  const Status ws = WriteSolveOutputs(dir + "/out", input, r.value(), opt);
-  ASSERT_TRUE(ws.ok()) << ws.error();
+  SynthSolveOptions sso;
+  sso.keep_shot = false;                        // generated afresh
+  sso.eval.mode = eval::EvalMode::kVisionOnly;  // the similarity alignment
+  const SolvedSynth s = SolveSynth(so, opt, dir + "/shot", dir + "/out", sso);
+  const SolveResult* r = &s.result;
+  const eval::EvalResult& e = s.ev;
+  EXPECT_EQ(size_t(e.solve_frames), s.input.frames.size()) << "frames thrown away";
 
-  auto est = ReadCameraCsv(dir + "/out/camera.csv");
-  auto truth = ReadCameraCsv(dir + "/shot/truth/camera.csv");
-  ASSERT_TRUE(est.ok()) << est.error();
-  ASSERT_TRUE(truth.ok()) << truth.error();
-  EXPECT_EQ(est->size(), input.frames.size()) << "frames thrown away";
-  const eval::EvalResult e = eval::ScoreTrajectory(*est, *truth, /*vision_only=*/true);
-
-  const double a = so.tracks.noise_px / input.cameras[0].f_px();
+  const double a = so.tracks.noise_px / s.input.cameras[0].f_px();
   const double rot_bound_deg = 3.0 * a * 180.0 / M_PI;
   const double pos_bound_m = 3.0 * a * c.far_depth_m;
   std::cerr << c.scenario << ": rotation RMSE " << e.rotation_rmse_deg << " deg (bound "
