@@ -60,10 +60,8 @@ Take SolveRealTake(const std::string& scenario) {
   eval::EvalOptions sim;
   sim.mode = eval::EvalMode::kVisionOnly;
   t.ev_sim = Score(t, sim);
-  auto est = ReadCameraCsv(t.out + "/camera.csv");
-  auto truth = ReadCameraCsv(t.shot + "/truth/camera.csv");
-  if (!est.ok() || !truth.ok()) throw std::runtime_error("camera.csv");
-  t.rig = AlignAndScore(*est, *truth, AlignMode::kRigidFromRotations);
+  const Trajectories tr = ReadTrajectories(t);
+  t.rig = AlignAndScore(tr.estimate, tr.truth, AlignMode::kRigidFromRotations);
   std::cerr << scenario << " real take: " << t.input.frames.size() << " frames, RMS "
             << t.result.rms_px << " px, position " << t.ev.position_rmse_m * 1e3
             << " mm (yaw + translation), " << t.ev_sim.position_rmse_m * 1e3

@@ -31,8 +31,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -110,10 +108,8 @@ void CheckCommon(const Solved& s) {
   const double tilt_sigma_deg = s.result.uncertainty.tilt_sigma_rad * kRadToDeg;
   EXPECT_GT(tilt_sigma_deg, 0.0);
   EXPECT_LE(s.ev.gravity_rmse_deg, kZ999 * tilt_sigma_deg);
-  auto est = ReadCameraCsv(s.out + "/camera.csv");
-  auto truth = ReadCameraCsv(s.shot + "/truth/camera.csv");
-  ASSERT_TRUE(est.ok() && truth.ok());
-  const TrajectoryScore rig = AlignAndScore(*est, *truth, AlignMode::kRigidFromRotations);
+  const Trajectories tr = ReadTrajectories(s);
+  const TrajectoryScore rig = AlignAndScore(tr.estimate, tr.truth, AlignMode::kRigidFromRotations);
   std::cerr << "  rotation RMSE after removing one constant rotation " << rig.rotation_rmse_deg
             << " deg\n";
   EXPECT_LE(rig.rotation_rmse_deg, 0.02);
@@ -271,27 +267,21 @@ TEST_P(ImuNoiseMismatch, HandheldStaysWithinTargets) {
   so.scenario = "handheld";
   so.seed = 1;
   so.imu.ScaleNoise(k);
-  std::filesystem::remove_all(dir);
-  const Status gs = synth::GenerateSynthShot(so, dir + "/shot");
-  ASSERT_TRUE(gs.ok()) << gs.error();
   SolveOptions opt;
   opt.num_threads = 2;
-  SolverInput input;
-  auto r = SolveShot(dir + "/shot", opt, &input);
-  ASSERT_TRUE(r.ok()) << r.error();
-  ASSERT_TRUE(WriteSolveOutputs(dir + "/out", input, r.value(), opt).ok());
-  auto ev = eval::EvaluateSolve(dir + "/shot", dir + "/out", eval::EvalOptions{});
-  ASSERT_TRUE(ev.ok()) << ev.error();
-  auto est = ReadCameraCsv(dir + "/out/camera.csv");
-  auto truth = ReadCameraCsv(dir + "/shot/truth/camera.csv");
-  ASSERT_TRUE(est.ok() && truth.ok());
-  const TrajectoryScore rig = AlignAndScore(*est, *truth, AlignMode::kRigidFromRotations);
+  SynthSolveOptions sso;
+  sso.keep_shot = false;  // generated afresh
+  const SolvedSynth s = SolveSynth(so, opt, dir + "/shot", dir + "/out", sso);
+  const SolveResult* r = &s.result;
+  const eval::EvalResult* ev = &s.ev;
+  const Trajectories tr = ReadTrajectories(s);
+  const TrajectoryScore rig = AlignAndScore(tr.estimate, tr.truth, AlignMode::kRigidFromRotations);
   std::cerr << "IMU noise x" << k << ": position RMSE " << ev->position_rmse_m * 1e3
             << " mm, rotation RMSE " << ev->rotation_rmse_deg << " deg (tilt "
             << ev->gravity_rmse_deg << ", sigma " << r->uncertainty.tilt_sigma_rad * kRadToDeg << "; shape "
             << rig.rotation_rmse_deg << "), td error " << ev->td_error_s.value_or(0) * 1e3
             << " ms (sigma " << r->uncertainty.td_sigma_s * 1e3 << "), RMS " << r->rms_px << " px\n";
-  EXPECT_EQ(ev->matched_frames, int(input.frames.size()));
+  EXPECT_EQ(ev->matched_frames, int(s.input.frames.size()));
   EXPECT_LE(ev->position_rmse_m, 2e-3);
   EXPECT_NEAR(r->rms_px, so.tracks.noise_px, 0.15 * so.tracks.noise_px);
   ASSERT_TRUE(ev->td_error_s.has_value());
@@ -307,14 +297,12 @@ TEST_P(ImuNoiseMismatch, HandheldStaysWithinTargets) {
   EXPECT_TRUE(r->imu_noise_estimated);
   ASSERT_TRUE(r->uncertainty.covariance_ok);
   EXPECT_LE(ev->gravity_rmse_deg, kZ999 * r->uncertainty.tilt_sigma_rad * kRadToDeg);
-  std::ifstream pf(dir + "/shot/truth/params.json");
-  const nlohmann::json params = nlohmann::json::parse(pf);
-  const Eigen::Matrix<double, 7, 1> e = TdBiasError(r.value(), params);
+  const Eigen::Matrix<double, 7, 1> e = TdBiasError(s.result, s.params);
   for (int i = 0; i < 7; ++i) {
     std::cerr << "  [td, b_a, b_g][" << i << "] error " << e[i] << " (sigma "
               << std::sqrt(r->uncertainty.td_bias_cov(i, i)) << ")\n";
   }
-  const double nees = TdBiasNees(r.value(), params);
+  const double nees = TdBiasNees(s.result, s.params);
   std::cerr << "  NEES [td, b_a, b_g] " << nees << " (99.9 % quantile " << kChi2Dof7Q999 << ")\n";
   EXPECT_LE(nees, kChi2Dof7Q999);
 }
