@@ -101,8 +101,7 @@ Status RunStages(const SolverInput& input, const SolveOptions& options, const Ra
   const bool imu = options.use_imu;
   const int nf = int(input.frames.size());
   const int nl = int(input.track_ids.size());
-  const double sigma =
-      options.model.noise_px > 0 ? options.model.noise_px : options.model.initial_noise_px;
+  const double sigma = options.model.StartNoisePx();
   const double d0 = options.init.default_depth_m;
   InitReport* rep = &sol->rep;
   std::vector<Mat3>& R = sol->R;

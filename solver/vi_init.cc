@@ -108,8 +108,7 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
   const int nf = int(input.frames.size());
   const int nl = int(input.track_ids.size());
   if (nf < 2) return Status::Fail("initialisation: fewer than 2 frames");
-  const double sigma =
-      options.model.noise_px > 0 ? options.model.noise_px : options.model.initial_noise_px;
+  const double sigma = options.model.StartNoisePx();
   const Rays rays = BodyRays(input);
 
   std::vector<bool> has_point(nl, false);
