@@ -104,8 +104,12 @@ SolverInput Glitched(const SolverInput& in, double gyro_rad_s, double accel_m_s2
       ++na;
     }
   }
-  if (gyro_rad_s != 0) EXPECT_GE(ng, 4);
-  if (accel_m_s2 != 0) EXPECT_GE(na, 4);
+  if (gyro_rad_s != 0) {
+    EXPECT_GE(ng, 4);
+  }
+  if (accel_m_s2 != 0) {
+    EXPECT_GE(na, 4);
+  }
   return g;
 }
 
