@@ -68,6 +68,10 @@ std::string ScenarioList() {
   return s;
 }
 
+// ~290 lines on purpose: the command's help text and one add_option /
+// add_flag per option, each with its text and check, then the callback
+// that maps them onto the library's options; split up, the option list
+// would only be scattered over functions that each run once.
 void Setup(CLI::App& app) {
   auto args = std::make_shared<SynthArgs>();
   CLI::App* cmd = pt::cli::AddCommand(

@@ -33,6 +33,10 @@ struct TrackArgs {
   double refind_ncc = 0.85, refind_px = 2.0, merge_px = 1.0;
 };
 
+// ~175 lines on purpose: the command's help text and one add_option /
+// add_flag per option, each with its text and check, then the callback
+// that maps them onto the library's options; split up, the option list
+// would only be scattered over functions that each run once.
 void Setup(CLI::App& app) {
   auto args = std::make_shared<TrackArgs>();
   CLI::App* cmd = pt::cli::AddCommand(

@@ -87,6 +87,8 @@ nlohmann::json Rows(const Eigen::Matrix<double, 3, Cols>& M) {
   return j;
 }
 
+// ~150 lines on purpose: truth/params.json as one flat listing of every value
+// the generator chose, in the file's own order (docs/datasets_synth.md).
 nlohmann::json ParamsJson(const SynthShot& shot) {
   const SynthOptions& o = shot.options;
   nlohmann::json j;

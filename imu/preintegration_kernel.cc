@@ -120,6 +120,11 @@ PT_PREINT_INLINE void FoldAccel(const V4* C, const V4& var, V4* P, V4* Z) {
   for (int i = 0; i < 6; ++i) Z[i] += C[i];
 }
 
+// ~265 lines on purpose: the whole per-sample loop in one inlined body, so
+// the compiler keeps the AVX2 registers of the running deltas and the
+// covariance blocks live across the sample (split into calls, they spill);
+// the steps are marked by their comments; the reference integrator
+// (imu/preintegration.cc) computes the same and the tests compare the two.
 template <bool Cov>
 PT_PREINT_INLINE void TwoClockKernelBody(const KernelArgs& in, KernelOut* out) {
   const V4 zero = {0.0, 0.0, 0.0, 0.0};
