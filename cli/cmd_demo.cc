@@ -1,4 +1,5 @@
-// pupiltrack demo: the main job on a built-in default, end to end.
+// pupiltrack demo: the main job on a built-in default, end to end. The job
+// is pipeline/demo.h's RunDemo; this file parses the options and prints.
 //
 // 1. Generate the synthetic `handheld` scenario as a real take (what `synth`
 //    writes by default, issue 13: 2 s rests before and after the motion, a
@@ -16,21 +17,14 @@
 //    accelerometer's horizontal turn-on bias, issue 17), one row each:
 //      label  value  (information)
 //    (tests/cli/demo_test.cc parses these rows).
-#include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <string>
 
 #include "cli/command.h"
 #include "cli/progress.h"
-#include "datasets_synth/synth.h"
-#include "eval/eval.h"
-#include "eval/align.h"
-#include "solver/outputs.h"
-#include "solver/solve.h"
+#include "pipeline/demo.h"
 
 namespace pt::cli {
 namespace {
@@ -63,90 +57,35 @@ bool RangeRow(const char* label, double value, double lo, double hi) {
   return ok;
 }
 
-// The demo's output folder. It writes OUT/shot and OUT/solve and marks OUT
-// with kDemoMarker; a later run replaces those two folders only where the
-// marker says a demo wrote them. Nothing else in OUT is touched, and a shot/
-// or solve/ the demo did not write is refused, never removed (issue 15: `demo
-// -o DIR` used to remove DIR with everything in it).
-constexpr const char* kDemoMarker = ".pupiltrack_demo";
-
-void PrepareDemoFolder(const std::string& out) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  const fs::path dir(out);
-  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
-    Fail("demo", out + ": exists and is not a folder");
-  }
-  const bool marked = fs::exists(dir / kDemoMarker, ec);
-  for (const char* sub : {"shot", "solve"}) {
-    const fs::path p = dir / sub;
-    if (!fs::exists(p, ec)) continue;
-    if (!marked) {
-      Fail("demo", p.string() +
-                       ": exists and was not written by pupiltrack demo (no " + kDemoMarker +
-                       " in " + out + "); nothing was removed; choose another folder with -o");
-    }
-    fs::remove_all(p, ec);
-    if (ec) Fail("demo", p.string() + ": cannot remove the previous demo's folder: " + ec.message());
-  }
-  fs::create_directories(dir, ec);
-  if (ec) Fail("demo", out + ": cannot create folder: " + ec.message());
-  std::ofstream m(dir / kDemoMarker);
-  m << "written by pupiltrack demo: shot/ and solve/ here are replaced by the next demo run\n";
-  if (!m) Fail("demo", (dir / kDemoMarker).string() + ": cannot write");
-}
-
 void RunDemo(const DemoOptions& o) {
-  namespace fs = std::filesystem;
-  const std::string shot_dir = (fs::path(o.out) / "shot").string();
-  const std::string solve_dir = (fs::path(o.out) / "solve").string();
-  synth::SynthOptions so;
-  so.scenario = "handheld";
-  so.seed = o.seed;
-  so.UseRealTake();
+  pipeline::DemoOptions po;
+  po.out = o.out;
+  po.seed = o.seed;
+  po.threads = o.threads;
+  if (!o.quiet) po.progress = StageMessages("solve");
   std::cout << "pupiltrack demo: synthetic handheld real take (seed " << o.seed
             << "), visual-inertial solve, score against the generator's truth\n\n"
-            << "[1/3] generating " << shot_dir << "\n"
             << std::flush;
-  PrepareDemoFolder(o.out);
-  const Status gen = synth::GenerateSynthShot(so, shot_dir);
-  if (!gen.ok()) Fail("demo", gen.error());
-
-  std::cout << "[2/3] solving into " << solve_dir << "\n" << std::flush;
-  SolveOptions opt;
-  opt.num_threads = o.threads;
-  if (!o.quiet) opt.progress = StageMessages("solve");
-  SolverInput input;
-  const auto t0 = std::chrono::steady_clock::now();
-  auto res = SolveShot(shot_dir, opt, &input);
-  if (!res.ok()) Fail("demo", res.error());
-  const Status ws = WriteSolveOutputs(solve_dir, input, *res, opt);
-  if (!ws.ok()) Fail("demo", ws.error());
-  const double solve_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("      %d frames, %d observations, %d points, %.1f s wall\n", int(input.frames.size()),
-              res->observations, res->landmarks, solve_s);
-
-  std::cout << "[3/3] scoring against " << shot_dir << "/truth (pupiltrack eval)\n\n";
-  auto ev = eval::EvaluateSolve(shot_dir, solve_dir);
-  if (!ev.ok()) Fail("demo", ev.error());
-  {
-    std::ofstream f(solve_dir + "/eval.json");
-    f << eval::EvalJson(*ev);
-    if (!f) Fail("demo", solve_dir + "/eval.json: cannot write");
-  }
-  // The trajectory's rotational shape: a constant rotation removed.
-  auto est = ReadCameraCsv(solve_dir + "/camera.csv");
-  auto truth = ReadCameraCsv(shot_dir + "/truth/camera.csv");
-  if (!est.ok()) Fail("demo", est.error());
-  if (!truth.ok()) Fail("demo", truth.error());
-  const TrajectoryScore shape = AlignAndScore(*est, *truth, AlignMode::kRigidFromRotations);
-  // The yaw gauge removed from the rotations themselves (docs/solver.md "The
-  // rotation target and the tilt limit"): what is left is the tilt.
-  const TrajectoryScore own_yaw =
-      AlignAndScore(*est, *truth, AlignMode::kYawTranslation, /*min_spread_m=*/1e9);
-
-  const double sigma_px = so.tracks.noise_px;
+  po.stage = [](int step, const pipeline::DemoResult& d) {
+    if (step == 1) std::cout << "[1/3] generating " << d.shot_dir << "\n";
+    if (step == 2) std::cout << "[2/3] solving into " << d.solve_dir << "\n";
+    if (step == 3) {
+      std::printf("      %d frames, %d observations, %d points, %.1f s wall\n", d.frames,
+                  d.solve.observations, d.solve.landmarks, d.solve_wall_s);
+      std::cout << "[3/3] scoring against " << d.shot_dir << "/truth (pupiltrack eval)\n\n";
+    }
+    std::cout << std::flush;
+  };
+  auto run = pipeline::RunDemo(po);
+  if (!run.ok()) Fail("demo", run.error());
+  const pipeline::DemoResult& d = *run;
+  const SolveResult* res = &d.solve;
+  const eval::EvalResult* ev = &d.eval;
+  const TrajectoryScore& shape = d.shape;
+  const TrajectoryScore& own_yaw = d.own_yaw;
+  const std::string& shot_dir = d.shot_dir;
+  const std::string& solve_dir = d.solve_dir;
+  const double sigma_px = d.track_noise_px;
   int met = 0, rows = 0;
   std::printf("  %-50s %12s  %-18s %s\n", "figure (target)", "value", "target", "");
   auto count = [&](bool ok) {
