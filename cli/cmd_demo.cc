@@ -81,7 +81,6 @@ void RunDemo(const DemoOptions& o) {
   const pipeline::DemoResult& d = *run;
   const SolveResult* res = &d.solve;
   const eval::EvalResult* ev = &d.eval;
-  const TrajectoryScore& shape = d.shape;
   const TrajectoryScore& own_yaw = d.own_yaw;
   const std::string& shot_dir = d.shot_dir;
   const std::string& solve_dir = d.solve_dir;
@@ -93,7 +92,7 @@ void RunDemo(const DemoOptions& o) {
     met += ok ? 1 : 0;
   };
   count(Row("position RMSE (mm)", ev->position_rmse_m * 1e3, 2.0));
-  count(Row("rotation RMSE, constant rotation removed (deg)", shape.rotation_rmse_deg, 0.02));
+  count(Row("rotation RMSE, constant rotation removed (deg)", ev->rotation_shape_rmse_deg, 0.02));
   count(Row("gravity error (deg), 3 reported sigmas", ev->gravity_rmse_deg,
             3.0 * res->uncertainty.tilt_sigma_rad * kRadToDeg));
   if (ev->scale_error) {

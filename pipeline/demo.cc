@@ -82,7 +82,6 @@ Result<DemoResult> RunDemo(const DemoOptions& o) {
   auto truth = ReadCameraCsv(r.shot_dir + "/truth/camera.csv");
   if (!est.ok()) return Result<DemoResult>::Fail(est.error());
   if (!truth.ok()) return Result<DemoResult>::Fail(truth.error());
-  r.shape = AlignAndScore(*est, *truth, AlignMode::kRigidFromRotations);
   // The yaw gauge removed from the rotations themselves (docs/solver.md "The
   // rotation target and the tilt limit"): what is left is the tilt.
   r.own_yaw = AlignAndScore(*est, *truth, AlignMode::kYawTranslation, /*min_spread_m=*/1e9);

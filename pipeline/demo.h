@@ -13,9 +13,9 @@
 //    files; never truth/) into OUT/solve: camera.csv, points.csv,
 //    report.json, nuke.chan.
 // 4. Score the solve against the generator's truth (eval's EvaluateSolve,
-//    yaw + translation, written to OUT/solve/eval.json), the rotations'
-//    shape (a constant rotation removed) and the rotation with the yaw taken
-//    from the rotations themselves (what is left is the tilt).
+//    yaw + translation, and the rotations' shape, a constant rotation
+//    removed; written to OUT/solve/eval.json) and the rotation with the yaw
+//    taken from the rotations themselves (what is left is the tilt).
 #pragma once
 
 #include <cstdint>
@@ -51,8 +51,10 @@ struct DemoResult {
   double track_noise_px = 0;  // the generator's track noise (per axis)
   SolveResult solve;
   eval::EvalResult eval;
-  TrajectoryScore shape;    // kRigidFromRotations: the rotations' shape
-  TrajectoryScore own_yaw;  // kYawTranslation without positions: the tilt
+  // The rotation with the yaw taken from the rotations themselves
+  // (kYawTranslation, positions ignored): what is left is the tilt. (The
+  // rotations' shape is eval's rotation_shape_rmse_deg.)
+  TrajectoryScore own_yaw;
 };
 
 // Step 1 alone (the folder's rules above).

@@ -15,27 +15,42 @@ using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 
 GyroChain ChainGyro(const FrameWindows& win, int nf, const std::vector<RelativeRotation>* bridge) {
-  GyroChain c;
-  c.R.assign(nf, Mat3::Identity());
+  std::vector<Mat3> R(nf, Mat3::Identity());
   Mat3 last_step = Mat3::Identity();
   for (int k = 0; k + 1 < nf; ++k) {
     Mat3 step = last_step;
     if (win.valid[k]) {
       last_step = step = win.pim[k].dR.matrix();
-      c.sum_Rdv += c.R[k] * win.pim[k].dv;
-      c.sum_dt += win.pim[k].dt_s;
-      ++c.windows;
-    } else {
-      ++c.uncovered;
-      if (bridge) {
-        for (const RelativeRotation& r : *bridge) {
-          if (r.a == k && r.b == k + 1) step = r.R_ab;
-        }
+    } else if (bridge) {
+      for (const RelativeRotation& r : *bridge) {
+        if (r.a == k && r.b == k + 1) step = r.R_ab;
       }
     }
-    c.R[k + 1] = c.R[k] * step;
+    R[k + 1] = R[k] * step;
+  }
+  return ChainWithRotations(win, std::move(R));
+}
+
+GyroChain ChainWithRotations(const FrameWindows& win, std::vector<Mat3> R) {
+  GyroChain c;
+  c.R = std::move(R);
+  for (int k = 0; k + 1 < int(c.R.size()); ++k) {
+    if (!win.valid[k]) {
+      ++c.uncovered;
+      continue;
+    }
+    c.sum_Rdv += c.R[k] * win.pim[k].dv;
+    c.sum_dt += win.pim[k].dt_s;
+    ++c.windows;
   }
   return c;
+}
+
+FrameWindows WindowsAtGyroBias(const SolverInput& input, const ImuNoiseParams& noise, double td_s,
+                               const Eigen::Vector3d& b_g) {
+  return PreintegrateFrameWindows(
+      input, noise, td_s,
+      std::vector<std::array<double, 6>>(input.frames.size(), {0, 0, 0, b_g[0], b_g[1], b_g[2]}));
 }
 
 std::vector<int> FlagGyroDisagreement(const std::vector<RelativeRotation>& rel, FrameWindows* win,
@@ -105,18 +120,14 @@ std::vector<GyroCandidate> GyroBiasCandidates(const SolverInput& input, const So
   go.td_prior_sigma_s = options.model.td_prior_sigma_s;
   FrameWindows w = win0;
   if (!b_lin.isZero()) {
-    w = PreintegrateFrameWindows(
-        input, options.model.imu_noise, 0.0,
-        std::vector<std::array<double, 6>>(nf, {0, 0, 0, b_lin[0], b_lin[1], b_lin[2]}));
+    w = WindowsAtGyroBias(input, options.model.imu_noise, 0.0, b_lin);
   }
   GyroBiasEstimate est;
   for (int it = 0; it < 3; ++it) {
     est = EstimateGyroBias(w.pim, w.valid, rel, b_lin, go);
     if (!est.ok || it == 2) break;
     b_lin = est.b_g;
-    w = PreintegrateFrameWindows(
-        input, options.model.imu_noise, 0.0,
-        std::vector<std::array<double, 6>>(nf, {0, 0, 0, b_lin[0], b_lin[1], b_lin[2]}));
+    w = WindowsAtGyroBias(input, options.model.imu_noise, 0.0, b_lin);
   }
   if (est.ok) {
     report->gyro_bias_vision = est.b_g;

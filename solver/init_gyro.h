@@ -33,6 +33,17 @@ struct GyroChain {
 GyroChain ChainGyro(const FrameWindows& win, int nf,
                     const std::vector<RelativeRotation>* bridge = nullptr);
 
+// The chain's counts and sums (windows, uncovered, sum R_k dv_k, sum dt: stage
+// B's first gravity) over the covered windows of `win` with given rotations R
+// (ChainGyro's own, or the vision-only structure's: vi_init.cc
+// VisionStructureStart).
+GyroChain ChainWithRotations(const FrameWindows& win, std::vector<Eigen::Matrix3d> R);
+
+// The frame windows preintegrated at time offset td_s and one constant gyro
+// bias b_g (accelerometer bias zero): a gyro-bias candidate's windows.
+FrameWindows WindowsAtGyroBias(const SolverInput& input, const ImuNoiseParams& noise, double td_s,
+                               const Eigen::Vector3d& b_g);
+
 // Windows whose gyro step disagrees with the visual relative rotation of
 // the pair (k, k + 1) far beyond the other pairs (issue 13: a glitch on the
 // gyro samples; a bump the samples alias): e_k = |log(R_vis^T dR_k)|, flagged

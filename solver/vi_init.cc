@@ -1,28 +1,19 @@
 #include "solver/vi_init.h"
 
-#include <Eigen/Eigenvalues>
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <memory>
 #include <sstream>
-#include <stdexcept>
 
-#include "ceres/ceres.h"
-#include "core/frames.h"
-#include "imu/preintegration_factor.h"
+#include "lie/se3.h"
 #include "lie/so3.h"
 #include "solver/frame_windows.h"
 #include "solver/gyro_bias_init.h"
-#include "solver/init_costs.h"
 #include "solver/init_gyro.h"
 #include "solver/init_rays.h"
 #include "solver/init_stages.h"
 #include "solver/init_subset.h"
 #include "solver/median.h"
-#include "solver/ordering.h"
-#include "solver/residuals.h"
 #include "solver/vision_seed.h"
 
 namespace pt {
@@ -61,23 +52,10 @@ bool VisionStructureStart(const SolverInput& input, const SolveOptions& options,
     *why = "the vision-only seed found no parallax (" + vs.rep.vision_seed + ")";
     return false;
   }
-  FrameWindows w = PreintegrateFrameWindows(
-      input, options.model.imu_noise, td_s,
-      std::vector<std::array<double, 6>>(nf, {0, 0, 0, b_g[0], b_g[1], b_g[2]}));
+  FrameWindows w = WindowsAtGyroBias(input, options.model.imu_noise, td_s, b_g);
   const std::vector<int> flagged =
       options.init.gyro_check ? FlagGyroDisagreement(*rel, &w, nullptr) : std::vector<int>{};
-  // The chain's sums (stage B's first gravity) with the structure's rotations.
-  GyroChain gc;
-  gc.R = vs.R;
-  for (int k = 0; k + 1 < nf; ++k) {
-    if (!w.valid[k]) {
-      ++gc.uncovered;
-      continue;
-    }
-    gc.sum_Rdv += gc.R[k] * w.pim[k].dv;
-    gc.sum_dt += w.pim[k].dt_s;
-    ++gc.windows;
-  }
+  GyroChain gc = ChainWithRotations(w, vs.R);
   InitSolution s;
   s.R = vs.R;
   s.bg = b_g;
@@ -148,13 +126,32 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
         GyroBiasCandidates(input, options, rays, win0, chain0, report, &rel);
     bool have = false;
     double best_score = std::numeric_limits<double>::infinity();
+    // One attempt's plausibility and report line; kept if plausible or the
+    // least implausible so far. Returns whether it is plausible.
+    auto consider = [&](const std::string& label, const Vec3& b_g, InitSolution&& s,
+                        const GyroChain& gc, const std::string& source) {
+      std::string why;
+      double score = 0;
+      const bool ok = PlausibleAlignment(s.rep, s.ba, sigma, &why, &score);
+      std::ostringstream line;
+      line << label << " b_g (" << b_g.transpose() << ") rad/s: |g| " << s.rep.gravity_norm
+           << " m/s^2, |b_a| " << s.ba.norm() << " m/s^2, ray sigma " << s.rep.vision_sigma_px
+           << " / " << s.rep.joint_sigma_px << " px: " << (ok ? "plausible" : why);
+      report->attempts.push_back(line.str());
+      if (ok || score < best_score) {
+        best_score = score;
+        sol = std::move(s);
+        sol.rep.plausible = ok;
+        report->gyro_bias_source = source;
+        chain = gc;
+        have = true;
+      }
+      return ok;
+    };
     for (const GyroCandidate& c : cands) {
-      FrameWindows w =
-          c.b_g.isZero() && c.td_s == 0
-              ? win0
-              : PreintegrateFrameWindows(input, options.model.imu_noise, c.td_s,
-                                         std::vector<std::array<double, 6>>(
-                                             nf, {0, 0, 0, c.b_g[0], c.b_g[1], c.b_g[2]}));
+      FrameWindows w = c.b_g.isZero() && c.td_s == 0
+                           ? win0
+                           : WindowsAtGyroBias(input, options.model.imu_noise, c.td_s, c.b_g);
       std::vector<std::string> flag_details;
       const std::vector<int> flagged = options.init.gyro_check
                                            ? FlagGyroDisagreement(rel, &w, &flag_details)
@@ -185,23 +182,7 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
         report->attempts.push_back(c.source + ": " + st.error());
         continue;
       }
-      std::string why;
-      double score = 0;
-      const bool ok = PlausibleAlignment(s.rep, s.ba, sigma, &why, &score);
-      std::ostringstream line;
-      line << c.source << " b_g (" << c.b_g.transpose() << ") rad/s: |g| " << s.rep.gravity_norm
-           << " m/s^2, |b_a| " << s.ba.norm() << " m/s^2, ray sigma " << s.rep.vision_sigma_px
-           << " / " << s.rep.joint_sigma_px << " px: " << (ok ? "plausible" : why);
-      report->attempts.push_back(line.str());
-      if (ok || score < best_score) {
-        best_score = score;
-        sol = std::move(s);
-        sol.rep.plausible = ok;
-        report->gyro_bias_source = c.source;
-        chain = gc;
-        have = true;
-      }
-      if (ok) break;
+      if (consider(c.source, c.b_g, std::move(s), gc, c.source)) break;
     }
     if (have && !sol.rep.plausible && options.init.retry_from_vision_structure) {
       // Another start: the vision-only structure's rotations.
@@ -213,25 +194,12 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
       std::string why;
       if (VisionStructureStart(input, options, rays, taken, nobs_frame, b_g, td, &rel, &s, &gc,
                                &why)) {
-        double score = 0;
-        const bool ok = PlausibleAlignment(s.rep, s.ba, sigma, &why, &score);
-        std::ostringstream line;
-        line << "vision-structure rotations, b_g (" << b_g.transpose() << ") rad/s: |g| "
-             << s.rep.gravity_norm << " m/s^2, |b_a| " << s.ba.norm() << " m/s^2, ray sigma "
-             << s.rep.vision_sigma_px << " / " << s.rep.joint_sigma_px
-             << " px: " << (ok ? "plausible" : why);
-        report->attempts.push_back(line.str());
-        if (ok || score < best_score) {
-          sol = std::move(s);
-          sol.rep.plausible = ok;
-          report->gyro_bias_source = (vis ? "vision" : report->gyro_bias_source) +
-                                     std::string(", rotations from the vision-only structure");
-          chain = gc;
-          if (ok) {
-            sol.rep.warnings.push_back(
-                "init: no gyro-bias candidate gave a plausible inertial alignment from the gyro's "
-                "rotations; started again from the vision-only structure's rotations (plausible)");
-          }
+        const std::string source = (vis ? "vision" : report->gyro_bias_source) +
+                                   std::string(", rotations from the vision-only structure");
+        if (consider("vision-structure rotations,", b_g, std::move(s), gc, source)) {
+          sol.rep.warnings.push_back(
+              "init: no gyro-bias candidate gave a plausible inertial alignment from the gyro's "
+              "rotations; started again from the vision-only structure's rotations (plausible)");
         }
       } else {
         report->attempts.push_back("vision-structure rotations: not tried: " + why);
