@@ -116,6 +116,7 @@ class BundleAdjuster {
     return popt;
   }
   bool motion_only() const { return config_.hold_landmarks; }
+  void UseGaugeManifold();
   void PreintegrateWindows();
   void AddPose(int k);
   void AddReprojection();
@@ -149,6 +150,14 @@ class BundleAdjuster {
   std::vector<SolveWindow> win_a_, win_g_;
   std::vector<VceBlock> vce_blocks_;
   bool any_imu_ = false;
+  // The first pose's gauge held by GaugePriorResidual (its residual block)
+  // rather than by FirstPoseGaugeManifold.
+  bool gauge_prior_ = false;
+  ceres::ResidualBlockId gauge_prior_id_ = nullptr;
+  // Its 1-sigma (rad and m): stiff enough that the gauge moves by round-off
+  // only, far from the pivots' range (the solve's Jacobi scaling and the
+  // covariance's equilibration normalise the columns anyway).
+  static constexpr double kGaugePriorSigma = 1e-6;
   // The problem's blocks in a canonical order (solver/ordering.h): the
   // landmark blocks (point_list_: the one place that tells them) in index
   // order; per frame its pose, velocity and bias; td; sim.
@@ -173,7 +182,14 @@ void BundleAdjuster::AddPose(int k) {
   if (problem_.HasParameterBlock(x)) return;
   if (k == first_) {
     const SE3d T = SE3d::FromData(x);
-    if (opt_.use_imu) {
+    if (opt_.use_imu && !motion_only()) {
+      // The gauge as a prior (GaugePriorResidual, added in AddPriors): the
+      // block keeps the 6-dim tangent of every other pose, so the Schur
+      // eliminator is Ceres' fixed-size <2,3,6> one. The covariance swaps
+      // the prior back for the gauge manifold (UseGaugeManifold).
+      problem_.AddParameterBlock(x, 7, new SE3Manifold);
+      gauge_prior_ = true;
+    } else if (opt_.use_imu) {
       problem_.AddParameterBlock(x, 7,
                                  new FirstPoseGaugeManifold(new FirstPoseGaugeChart(
                                      T.unit_quaternion(), T.translation())));
@@ -285,6 +301,14 @@ void BundleAdjuster::AddGapLinks() {
 void BundleAdjuster::AddPriors() {
   SolveState* s = s_;
   double* td = &s->td_s;
+  if (gauge_prior_) {
+    double* x0 = s->T_W_B[first_].data();
+    const SE3d T = SE3d::FromData(x0);
+    gauge_prior_id_ = problem_.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<GaugePriorResidual, 4, 7>(new GaugePriorResidual(
+            T.unit_quaternion(), T.translation(), kGaugePriorSigma, kGaugePriorSigma)),
+        nullptr, x0);
+  }
   if (any_imu_) {
     // Weak priors: biases of the first IMU frame, td.
     const int fb = FirstBiasFrame();
@@ -356,6 +380,20 @@ void BundleAdjuster::Solve(BaOutcome* out) {
   LogCeresSummary(motion_only() ? "motion-only adjustment" : "bundle adjustment", summary);
 }
 
+// The covariance's gauge is the manifold's (the 2-dim tilt block the reported
+// tilt sigma is read from, the undetermined-subspace test without the prior's
+// stiff directions): the prior is removed and the first pose gets
+// FirstPoseGaugeManifold around its solved value (Plus(x, 0) = x).
+void BundleAdjuster::UseGaugeManifold() {
+  if (!gauge_prior_) return;
+  double* x0 = s_->T_W_B[first_].data();
+  problem_.RemoveResidualBlock(gauge_prior_id_);
+  const SE3d T = SE3d::FromData(x0);
+  problem_.SetManifold(
+      x0, new FirstPoseGaugeManifold(new FirstPoseGaugeChart(T.unit_quaternion(), T.translation())));
+  gauge_prior_ = false;
+}
+
 // The marginal covariance at the solution (the reported uncertainties) and
 // the IMU noise estimate's sums, IMU-aided solves only.
 void BundleAdjuster::Covariance(BaOutcome* out_ptr) {
@@ -367,6 +405,7 @@ void BundleAdjuster::Covariance(BaOutcome* out_ptr) {
   const int first = first_, last = last_;
   const bool want_vce = vce && out.usable && !vce_blocks_.empty();
   if (!((covariance || want_vce) && out.usable && any_imu_)) return;
+  UseGaugeManifold();
   const int fb = FirstBiasFrame();
   const bool has_last = last != first && problem_.HasParameterBlock(s->T_W_B[last].data());
   // Marginal covariance of the non-landmark blocks (landmarks eliminated

@@ -120,7 +120,7 @@ Status RunStages(const SolverInput& input, const SolveOptions& options, const Ra
   std::vector<Vec3> phi(nf, Vec3::Zero());
   if (!imu) {
     std::string how;
-    VisionSeed seed(input, rays, sigma, options);
+    VisionSeed seed(input, rays, sigma, options, &has_point);
     const std::vector<Mat3> chain = R;
     if (seed.Run(chain, &R, &p, &rho, d0, &how)) {
       rep->vision_seed = "incremental: " + how;

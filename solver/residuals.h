@@ -207,6 +207,45 @@ struct BiasPriorResidual {
   Eigen::Matrix<double, 6, 1> b0_, inv_sigma_;
 };
 
+// Gauge of an IMU-aided bundle adjustment held by a prior instead of a
+// manifold (solver/bundle_adjust.cc): the first pose keeps the full 6-dim
+// SE3 tangent, so every pose block in the landmarks' rows has the same size
+// and Ceres uses its fixed-size <2,3,6> Schur eliminator (issue 17: 2.3x
+// faster per linear solve than the generic one the 2-dim FirstPoseGaugeChart
+// forces). With (R, t) the first pose and (R_ref, t_ref) the reference:
+//   r = [ twist_z(R R_ref^T) / sigma_rad ;  (t - t_ref) / sigma_m ]   (4)
+//   twist_z(q) = 2 atan2(s q_z, s q_w),  s = sign(q_w)
+// (the twist about world z of the swing-twist decomposition, TwistAboutZ, with
+// q and -q the same rotation). The rest of the cost is invariant to a rotation
+// about world z and a translation of the whole solution (the points are free,
+// gravity is along z), so the prior only picks the gauge: it is zero at the
+// start and its gradient along every other direction vanishes to first order;
+// the solution is the gauge manifold's up to round-off (tests
+// solver/residuals: SyntheticBa.ConvergesFromPerturbedStartWithGaugeHeld,
+// Gauge.PriorMeasuresTwistAndTranslationOnly).
+struct GaugePriorResidual {
+  GaugePriorResidual(const Eigen::Quaterniond& q_ref, const Eigen::Vector3d& t_ref,
+                     double sigma_rad, double sigma_m)
+      : q_ref_(q_ref.normalized()),
+        t_ref_(t_ref),
+        inv_sigma_rad_(1.0 / sigma_rad),
+        inv_sigma_m_(1.0 / sigma_m) {}
+  template <typename T>
+  bool operator()(const T* x, T* r) const {
+    using std::atan2;
+    const SO3<T> R = SO3<T>::FromData(x);
+    const SO3<T> R_ref(q_ref_.cast<T>());
+    const Eigen::Quaternion<T> q = (R * R_ref.inverse()).unit_quaternion();
+    const T s = q.w() < T(0) ? T(-1) : T(1);
+    r[0] = T(2) * atan2(s * q.z(), s * q.w()) * T(inv_sigma_rad_);
+    for (int i = 0; i < 3; ++i) r[1 + i] = (x[4 + i] - T(t_ref_[i])) * T(inv_sigma_m_);
+    return true;
+  }
+  Eigen::Quaterniond q_ref_;
+  Eigen::Vector3d t_ref_;
+  double inv_sigma_rad_, inv_sigma_m_;
+};
+
 // Weak prior on a scalar block (the time offset td): r = (x - x0) * inv_sigma.
 struct ScalarPriorResidual {
   double x0, inv_sigma;

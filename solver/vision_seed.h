@@ -27,7 +27,10 @@ std::vector<Eigen::Matrix3d> ChainWahba(const SolverInput& in, const Rays& rays,
 // first ray.
 class VisionSeed {
  public:
-  VisionSeed(const SolverInput& in, const Rays& rays, double sigma, const SolveOptions& options)
+  // taken: the landmarks the seed uses (nullptr: all); the IMU-aided init's
+  // subset (InitLandmarkSubset) when the seed is its vision-only restart.
+  VisionSeed(const SolverInput& in, const Rays& rays, double sigma, const SolveOptions& options,
+             const std::vector<bool>* taken = nullptr)
       : in_(in), rays_(rays), sigma_(sigma), options_(options) {
     nf_ = int(in.frames.size());
     nl_ = int(in.track_ids.size());
@@ -35,6 +38,7 @@ class VisionSeed {
     obs_of_point_.resize(nl_);
     for (size_t i = 0; i < in.observations.size(); ++i) {
       if (!rays.ok[i]) continue;
+      if (taken && !(*taken)[in.observations[i].landmark_index]) continue;
       obs_of_frame_[in.observations[i].frame_index].push_back(int(i));
       obs_of_point_[in.observations[i].landmark_index].push_back(int(i));
     }

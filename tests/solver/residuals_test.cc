@@ -170,12 +170,16 @@ TEST(Gauge, ManifoldInvariantsAndFixedPositionYaw) {
   }
 }
 
-// Position prior on a pose block: (t - t0) / 1e-4 m.
-struct PosPrior {
-  Eigen::Vector3d t;
+// Prior on the world vertical seen in a pose's body frame, R^T e_z (what
+// gravity gives a visual-inertial solve): (R^T e_z - g0) / 1e-4. Invariant to
+// a rotation about world z and to a translation, like the solve's own cost.
+struct VerticalPrior {
+  Eigen::Vector3d g0;
   template <typename S>
   bool operator()(const S* x, S* r) const {
-    for (int i = 0; i < 3; ++i) r[i] = (x[4 + i] - S(t[i])) / S(1e-4);
+    const Eigen::Matrix<S, 3, 1> g =
+        SO3<S>::FromData(x).inverse() * Eigen::Matrix<S, 3, 1>(S(0), S(0), S(1));
+    for (int i = 0; i < 3; ++i) r[i] = (g[i] - S(g0[i])) / S(1e-4);
     return true;
   }
 };
@@ -234,24 +238,44 @@ TEST(SyntheticBa, ConvergesFromPerturbedStartWithGaugeHeld) {
     for (int i = 0; i < 3; ++i) P[j][i] = pts_true[j][i] + 0.05 * u(rng);
   }
 
+  const std::vector<std::array<double, 7>> T_start = T;
+  const std::vector<std::array<double, 3>> P_start = P;
+  // gauge_by_prior: the first pose on SE3Manifold with GaugePriorResidual
+  // (what the bundle adjustment does, solver/bundle_adjust.cc) instead of
+  // FirstPoseGaugeManifold.
   auto build = [&](ceres::Problem* problem, std::vector<std::array<double, 7>>* Tv,
-                   std::vector<std::array<double, 3>>* Pv) {
+                   std::vector<std::array<double, 3>>* Pv, bool gauge_by_prior = false) {
     const SE3d T0 = SE3d::FromData((*Tv)[0].data());
-    problem->AddParameterBlock((*Tv)[0].data(), 7,
-                               new FirstPoseGaugeManifold(new FirstPoseGaugeChart(
-                                   T0.unit_quaternion(), T0.translation())));
+    if (gauge_by_prior) {
+      problem->AddParameterBlock((*Tv)[0].data(), 7, new SE3Manifold);
+      problem->AddResidualBlock(
+          new ceres::AutoDiffCostFunction<GaugePriorResidual, 4, 7>(
+              new GaugePriorResidual(T0.unit_quaternion(), T0.translation(), 1e-6, 1e-6)),
+          nullptr, (*Tv)[0].data());
+    } else {
+      problem->AddParameterBlock((*Tv)[0].data(), 7,
+                                 new FirstPoseGaugeManifold(new FirstPoseGaugeChart(
+                                     T0.unit_quaternion(), T0.translation())));
+    }
     for (int k = 1; k < nf; ++k) problem->AddParameterBlock((*Tv)[k].data(), 7, new SE3Manifold);
     for (const Obs& o : obs) {
       problem->AddResidualBlock(
           new ReprojectionCostAnalytic(&fx.camera, fx.T_B_C.inverse(), o.uv, 0.3), nullptr,
           (*Tv)[o.k].data(), (*Pv)[o.j].data());
     }
-    // Vision only: two tilts and the scale remain; hold the scale and the
-    // tilt with priors on the last camera's position (the gauge test is
-    // about the first frame only).
-    const Eigen::Vector3d t_last = T_W_B_true[nf - 1].translation();
-    problem->AddResidualBlock(new ceres::AutoDiffCostFunction<PosPrior, 3, 7>(new PosPrior{t_last}),
-                              nullptr, (*Tv)[nf - 1].data());
+    // Vision only: two tilts and the scale remain; hold the scale by the
+    // first-last distance and the tilt by the last frame's vertical, priors
+    // that, like gravity and the IMU, leave the yaw and the position a gauge
+    // (the gauge test is about the first frame only).
+    const Eigen::Vector3d g_last =
+        T_W_B_true[nf - 1].so3().inverse() * Eigen::Vector3d::UnitZ();
+    problem->AddResidualBlock(
+        new ceres::AutoDiffCostFunction<VerticalPrior, 3, 7>(new VerticalPrior{g_last}), nullptr,
+        (*Tv)[nf - 1].data());
+    const double d_true = (T_W_B_true[nf - 1].translation() - T_W_B_true[0].translation()).norm();
+    problem->AddResidualBlock(new ceres::AutoDiffCostFunction<DistancePriorResidual, 1, 7, 7>(
+                                  new DistancePriorResidual(d_true, 1e-4)),
+                              nullptr, (*Tv)[0].data(), (*Tv)[nf - 1].data());
   };
   ceres::Problem problem;
   build(&problem, &T, &P);
@@ -301,6 +325,64 @@ TEST(SyntheticBa, ConvergesFromPerturbedStartWithGaugeHeld) {
     const SE3d e = rel_true.inverse() * rel_est;
     EXPECT_LT(e.so3().log().norm() * 180 / M_PI, 0.03) << k;
     EXPECT_LT(e.translation().norm(), 2e-3) << k;
+  }
+
+  // The gauge held by the prior instead: the same optimum. The prior's 1e-6
+  // sigmas against the ~2e-5 rad / ~1e-4 m of a pose's own noise leave the
+  // first pose within ~1e-9 of its start, so the solutions agree to far
+  // below the noise (bounds 1e-7 rad / 1e-7 m, the solver's tolerance).
+  std::vector<std::array<double, 7>> T2 = T_start;
+  std::vector<std::array<double, 3>> P2 = P_start;
+  ceres::Problem problem2;
+  build(&problem2, &T2, &P2, /*gauge_by_prior=*/true);
+  ASSERT_EQ(problem2.ParameterBlockTangentSize(T2[0].data()), 6);
+  auto ordering2 = std::make_shared<ceres::ParameterBlockOrdering>();
+  for (auto& p : P2) ordering2->AddElementToGroup(p.data(), 0);
+  for (auto& t : T2) ordering2->AddElementToGroup(t.data(), 1);
+  opt.linear_solver_ordering = ordering2;
+  ceres::Solver::Summary summary2;
+  ceres::Solve(opt, &problem2, &summary2);
+  ASSERT_TRUE(summary2.IsSolutionUsable()) << summary2.FullReport();
+  for (int k = 0; k < nf; ++k) {
+    const SE3d e = SE3d::FromData(T[k].data()).inverse() * SE3d::FromData(T2[k].data());
+    EXPECT_LT(e.so3().log().norm(), 1e-7) << k;
+    EXPECT_LT(e.translation().norm(), 1e-7) << k;
+  }
+  for (int j = 0; j < np; ++j) {
+    EXPECT_LT((Eigen::Vector3d(P[j].data()) - Eigen::Vector3d(P2[j].data())).norm(), 1e-7) << j;
+  }
+}
+
+// GaugePriorResidual: zero for a pure swing (a rotation about a horizontal
+// world axis) and for the reference; the twist about world z and the
+// translation, whitened, otherwise; q and -q the same.
+TEST(Gauge, PriorMeasuresTwistAndTranslationOnly) {
+  std::mt19937 rng(15);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int trial = 0; trial < 30; ++trial) {
+    const Eigen::Quaterniond q_ref(
+        SO3d::exp(Eigen::Vector3d(u(rng), u(rng), u(rng)) * 2.5).unit_quaternion());
+    const Eigen::Vector3d t_ref(u(rng), u(rng), u(rng));
+    const double sr = 1e-3, sm = 2e-3;
+    const GaugePriorResidual prior(q_ref, t_ref, sr, sm);
+    const double c = 2.0 * u(rng);  // twist, |c| < pi
+    const Eigen::Vector3d dt(u(rng), u(rng), u(rng));
+    const SO3d swing = SO3d::exp(Eigen::Vector3d(u(rng), u(rng), 0.0));
+    const SO3d twist = SO3d::exp(Eigen::Vector3d(0.0, 0.0, c));
+    for (int sign : {1, -1}) {
+      for (bool with_twist : {false, true}) {
+        const SO3d R = (with_twist ? swing * twist : swing) * SO3d(q_ref);
+        std::array<double, 7> x;
+        SE3d(R, t_ref + dt).WriteData(x.data());
+        if (sign < 0) {
+          for (int i = 0; i < 4; ++i) x[i] = -x[i];
+        }
+        double r[4];
+        ASSERT_TRUE(prior(x.data(), r));
+        EXPECT_NEAR(r[0], with_twist ? c / sr : 0.0, 1e-9) << trial;
+        for (int i = 0; i < 3; ++i) EXPECT_NEAR(r[1 + i], dt[i] / sm, 1e-9) << trial;
+      }
+    }
   }
 }
 
