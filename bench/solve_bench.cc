@@ -27,15 +27,20 @@
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <random>
 #include <string>
+#include <vector>
 
+#include "ceres/ceres.h"
+#include "ceres/rotation.h"
 #include "datasets_synth/synth.h"
 #include "eval/bal.h"
-
 #include "solver/solve.h"
+#include "solver/state.h"
 
 namespace {
 
@@ -58,10 +63,11 @@ bool GenerateShot(benchmark::State& state, const pt::synth::SynthOptions& so,
 // Solves `shot` once per benchmark iteration into *res, *wall_s the last
 // iteration's wall time; false with the benchmark skipped on an error.
 bool SolveEachIteration(benchmark::State& state, const std::string& shot,
-                        const pt::SolveOptions& opt, pt::SolveResult* res, double* wall_s) {
+                        const pt::SolveOptions& opt, pt::SolveResult* res, double* wall_s,
+                        pt::SolverInput* input = nullptr) {
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
-    auto r = pt::SolveShot(shot, opt);
+    auto r = pt::SolveShot(shot, opt, input);
     *wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!r.ok()) {
       state.SkipWithError(r.error().c_str());
@@ -127,12 +133,14 @@ BENCHMARK(BM_SolveCraneLong)
 // Wall microseconds per observation of the plain Ceres BAL solve; measured
 // once per process (by BM_BalReference, or on first use).
 double g_bal_us_per_obs = 0;
+double g_bal_us_per_obs_iter = 0;  // the minimizer's time over its iterations
+int g_bal_iterations = 0;
 std::string g_bal_error;
 
 void MeasureBal() {
   if (g_bal_us_per_obs > 0 || !g_bal_error.empty()) return;
-  auto b = pt::eval::LoadBal(std::string(PT_SHARED_DIR) +
-                             "/reference/data/bal/problem-49-7776-pre.txt");
+  auto b =
+      pt::eval::LoadBal(std::string(PT_SHARED_DIR) + "/reference/data/bal/problem-49-7776-pre.txt");
   if (!b.ok()) {
     g_bal_error = b.error();
     return;
@@ -143,6 +151,9 @@ void MeasureBal() {
   pt::eval::SolveBal(&b.value(), pt::eval::BalSolveOptions(), &initial, &summary);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   g_bal_us_per_obs = s * 1e6 / double(b->no);
+  g_bal_iterations = int(summary.iterations.size()) - 1;
+  g_bal_us_per_obs_iter =
+      summary.minimizer_time_in_seconds * 1e6 / std::max(1, g_bal_iterations) / double(b->no);
 }
 
 void BM_BalReference(benchmark::State& state) {
@@ -154,11 +165,112 @@ void BM_BalReference(benchmark::State& state) {
     state.SkipWithError(g_bal_error.c_str());
     return;
   }
-  char label[96];
-  std::snprintf(label, sizeof(label), "observations=31843 us_per_obs=%.1f", g_bal_us_per_obs);
+  char label[160];
+  std::snprintf(label, sizeof(label),
+                "observations=31843 us_per_obs=%.1f iterations=%d us_per_obs_iter=%.2f",
+                g_bal_us_per_obs, g_bal_iterations, g_bal_us_per_obs_iter);
   state.SetLabel(label);
 }
 BENCHMARK(BM_BalReference)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+
+// The engine on the shot's own observation graph: a plain Ceres bundle
+// adjustment with the solve's frames as 6-parameter pinhole cameras
+// (angle-axis and translation of T_C_W, the frame's focal length fixed;
+// PinholeReprojection), its solved points, and its inlier observations re-made
+// as exact projections plus 0.3 px noise, started 1 cm / 1 mrad off, solved
+// 10 Levenberg-Marquardt iterations with SolveBal's set-up (SPARSE_SCHUR,
+// points first) on `threads` threads. The BAL problem's tracks are 4
+// observations long, a shot's tens to hundreds: the Schur complement's cost
+// grows with the square of a track's length, so the per-observation
+// yardstick of the BAL problem says little about a shot's; this one has the
+// shot's own sparsity. Returns the wall microseconds per observation and
+// iteration (the minimizer's time over its iterations).
+struct PinholeReprojection {
+  double u, v, f;
+  template <typename T>
+  bool operator()(const T* cam, const T* X, T* r) const {
+    T P[3];
+    ceres::AngleAxisRotatePoint(cam, X, P);
+    for (int i = 0; i < 3; ++i) P[i] += cam[3 + i];
+    r[0] = T(f) * P[0] / P[2] - T(u);
+    r[1] = T(f) * P[1] / P[2] - T(v);
+    return true;
+  }
+};
+
+double SameGraphEngineUsPerObsIter(const pt::SolverInput& in, const pt::SolveResult& res,
+                                   int threads, int* nobs) {
+  const pt::SolveState& st = res.state;
+  const int nf = int(in.frames.size());
+  std::vector<std::array<double, 6>> cams(nf);
+  std::vector<double> f(nf, 0);
+  for (int k = 0; k < nf; ++k) {
+    if (!st.frame_valid[k]) continue;
+    const pt::SE3d T_C_W = pt::CameraPose(in, st, k).inverse();
+    const Eigen::Vector3d aa = T_C_W.so3().log();
+    for (int i = 0; i < 3; ++i) {
+      cams[k][i] = aa[i];
+      cams[k][3 + i] = T_C_W.translation()[i];
+    }
+    f[k] = in.cameras[k].f_px();
+  }
+  std::vector<std::array<double, 3>> pts(st.points.size());
+  for (size_t j = 0; j < pts.size(); ++j) {
+    for (int i = 0; i < 3; ++i) pts[j][i] = st.points[j][i];
+  }
+  std::mt19937 rng(1);
+  std::normal_distribution<double> px(0.0, 0.3), cm(0.0, 0.01), mrad(0.0, 1e-3);
+  ceres::Problem problem;
+  *nobs = 0;
+  for (size_t i = 0; i < in.observations.size(); ++i) {
+    const pt::Observation& o = in.observations[i];
+    const int k = o.frame_index, j = o.landmark_index;
+    if (!res.inlier[i] || !st.frame_valid[k] || !st.point_valid[j]) continue;
+    double P[3];
+    ceres::AngleAxisRotatePoint(cams[k].data(), pts[j].data(), P);
+    for (int a = 0; a < 3; ++a) P[a] += cams[k][3 + a];
+    if (!(P[2] > 1e-2)) continue;
+    const double u = f[k] * P[0] / P[2] + px(rng), v = f[k] * P[1] / P[2] + px(rng);
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PinholeReprojection, 2, 6, 3>(
+                                 new PinholeReprojection{u, v, f[k]}),
+                             nullptr, cams[k].data(), pts[j].data());
+    ++*nobs;
+  }
+  if (*nobs == 0) return 0;
+  for (auto& c : cams) {
+    for (int a = 0; a < 3; ++a) c[a] += mrad(rng), c[3 + a] += cm(rng);
+  }
+  for (auto& p : pts) {
+    for (int a = 0; a < 3; ++a) p[a] += cm(rng);
+  }
+  ceres::Solver::Options opt;
+  opt.linear_solver_type = ceres::SPARSE_SCHUR;
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  for (auto& p : pts) {
+    if (problem.HasParameterBlock(p.data())) ordering->AddElementToGroup(p.data(), 0);
+  }
+  for (auto& c : cams) {
+    if (problem.HasParameterBlock(c.data())) ordering->AddElementToGroup(c.data(), 1);
+  }
+  // The gauge: the first camera held (the scale stays to the damping, as
+  // in BAL).
+  for (auto& c : cams) {
+    if (problem.HasParameterBlock(c.data())) {
+      problem.SetParameterBlockConstant(c.data());
+      break;
+    }
+  }
+  opt.linear_solver_ordering = ordering;
+  opt.num_threads = threads;
+  opt.max_num_iterations = 10;
+  opt.function_tolerance = 1e-15;
+  opt.gradient_tolerance = 1e-20;
+  opt.parameter_tolerance = 1e-15;
+  ceres::Solver::Summary summary;
+  ceres::Solve(opt, &problem, &summary);
+  const double iters = std::max<size_t>(1, summary.iterations.size() - 1);
+  return summary.minimizer_time_in_seconds * 1e6 / iters / double(*nobs);
+}
 
 void BM_SolveScenario(benchmark::State& state, const std::string& scenario) {
   MeasureBal();
@@ -173,34 +285,57 @@ void BM_SolveScenario(benchmark::State& state, const std::string& scenario) {
   pt::SolveOptions opt;
   opt.num_threads = 2;
   pt::SolveResult res;
+  pt::SolverInput input;
   double wall = 0;
-  if (!SolveEachIteration(state, shot, opt, &res, &wall)) return;
+  if (!SolveEachIteration(state, shot, opt, &res, &wall, &input)) return;
   const double obs = std::max(1, res.observations);
   auto ratio = [&](double seconds) { return seconds * 1e6 / obs / g_bal_us_per_obs; };
   std::string label;
-  char buf[160];
+  char buf[200];
   std::snprintf(buf, sizeof(buf), "frames=%zu observations=%d us_per_obs=%.1f ratio=%.1f |",
                 res.frames.size(), res.observations, wall * 1e6 / obs, ratio(wall));
   label += buf;
+  double ba_s = 0;
   for (const auto& t : res.timings) {
     if (t.stage == "total") continue;
-    std::snprintf(buf, sizeof(buf), " %s %.2fs=%.2f", t.stage.c_str(), t.seconds,
-                  ratio(t.seconds));
+    if (t.stage == "bundle_adjustment" || t.stage == "outliers_and_resolve") ba_s += t.seconds;
+    std::snprintf(buf, sizeof(buf), " %s %.2fs=%.2f", t.stage.c_str(), t.seconds, ratio(t.seconds));
     label += buf;
   }
+  // Per iteration of the bundle adjustments (their stages' time over the
+  // Ceres iterations of all of them) against the engine on the same graph.
+  int graph_obs = 0;
+  const double engine = SameGraphEngineUsPerObsIter(input, res, opt.ceres_threads, &graph_obs);
+  const double ours = ba_s * 1e6 / std::max(1, res.ceres_iterations) / obs;
+  std::snprintf(buf, sizeof(buf),
+                " | ba_iterations=%d us_per_obs_iter=%.2f same_graph_engine_us_per_obs_iter=%.2f "
+                "(%d obs, %d thread) iter_ratio=%.2f",
+                res.ceres_iterations, ours, engine, graph_obs, opt.ceres_threads,
+                engine > 0 ? ours / engine : 0.0);
+  label += buf;
   std::snprintf(buf, sizeof(buf), " | peak_rss_mb=%.1f", PeakRssMb());
   label += buf;
   state.SetLabel(label);
 }
 BENCHMARK_CAPTURE(BM_SolveScenario, handheld, std::string("handheld"))
-    ->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
 BENCHMARK_CAPTURE(BM_SolveScenario, dolly, std::string("dolly"))
-    ->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
 BENCHMARK_CAPTURE(BM_SolveScenario, focus_pull, std::string("focus_pull"))
-    ->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
 BENCHMARK_CAPTURE(BM_SolveScenario, nodal_pan, std::string("nodal_pan"))
-    ->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
 BENCHMARK_CAPTURE(BM_SolveScenario, low_texture, std::string("low_texture"))
-    ->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
 
 }  // namespace

@@ -1,6 +1,9 @@
 # pt_add_test(MODULE NAME SOURCES... LIBS ...)
 # Builds tests/MODULE/NAME_test.cc (and any extra SOURCES) into one GoogleTest
-# executable and registers it with ctest as "MODULE/NAME".
+# executable and registers it with ctest as "MODULE/NAME", with the TIMEOUT
+# PT_TEST_TIMEOUT (seconds; ctest's --timeout does not override a test's own
+# TIMEOUT: scripts/sanitize.sh raises it for the ~10x slower sanitizer build).
+set(PT_TEST_TIMEOUT 600 CACHE STRING "ctest TIMEOUT of each test (s)")
 function(pt_add_test module name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   set(target test_${module}_${name})
@@ -11,7 +14,7 @@ function(pt_add_test module name)
     PT_BINARY_DIR="${CMAKE_BINARY_DIR}"
     PT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_test(NAME ${module}/${name} COMMAND ${target})
-  set_tests_properties(${module}/${name} PROPERTIES TIMEOUT 600)
+  set_tests_properties(${module}/${name} PROPERTIES TIMEOUT ${PT_TEST_TIMEOUT})
 endfunction()
 
 # pt_find_opencv(MODULES...): imported targets OpenCV::<module> for Debian's

@@ -24,9 +24,15 @@ while [ $# -gt 0 ]; do
 done
 B=build-asan
 flags="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
+# Each test's ctest TIMEOUT (the Release suite's is 600 s; under the
+# sanitizers the solver's tests run ~5-10x slower). TIMEOUT=S overrides.
+timeout=${TIMEOUT:-7200}
 if [ ! -f $B/CMakeCache.txt ]; then
   cmake -S . -B $B -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS="$flags" \
-        -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" -DPUPILTRACK_FUZZ_REPLAY=ON >/dev/null
+        -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" -DPUPILTRACK_FUZZ_REPLAY=ON \
+        -DPT_TEST_TIMEOUT="$timeout" >/dev/null
+else
+  cmake -S . -B $B -DPT_TEST_TIMEOUT="$timeout" >/dev/null
 fi
 jobs=${JOBS:-2}
 if [ $fast = 1 ]; then
@@ -51,7 +57,7 @@ export LSAN_OPTIONS=suppressions=$PWD/scripts/lsan.supp:print_suppressions=0
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 start=$(date +%s)
 set +e
-ctest --test-dir $B -R "$regex" -j"$jobs" --output-on-failure --timeout 3000 "${ctest_args[@]}"
+ctest --test-dir $B -R "$regex" -j"$jobs" --output-on-failure "${ctest_args[@]}"
 rc=$?
 set -e
 echo "sanitize.sh: ctest exit $rc, $(( $(date +%s) - start )) s ($([ $fast = 1 ] && echo fast || echo full) suite)"

@@ -389,8 +389,8 @@ void BundleAdjuster::UseGaugeManifold() {
   double* x0 = s_->T_W_B[first_].data();
   problem_.RemoveResidualBlock(gauge_prior_id_);
   const SE3d T = SE3d::FromData(x0);
-  problem_.SetManifold(
-      x0, new FirstPoseGaugeManifold(new FirstPoseGaugeChart(T.unit_quaternion(), T.translation())));
+  problem_.SetManifold(x0, new FirstPoseGaugeManifold(
+                               new FirstPoseGaugeChart(T.unit_quaternion(), T.translation())));
   gauge_prior_ = false;
 }
 

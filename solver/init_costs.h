@@ -129,6 +129,71 @@ struct InitRayRotCost {
   }
 };
 
+// InitRayRotCost with its Jacobian by hand (speed, issue 17: the autodiff
+// version was ~80 % of the vision-only stage A, the init's vision-structure
+// restart, on a 48-frame handheld). The residual is RayAngleResidual<double>
+// at R_f' = R_f Exp(phi_f), R_k' = R_k Exp(phi_k), the same function autodiff
+// differentiates. With the right perturbation R Exp(phi + e) ~ R Exp(phi)
+// Exp(Jr(phi) e) (lie/so3.h), d(R' v)/dphi = -R' [v]_x Jr(phi); with m, b, u
+// and A as in InitRayCostAnalytic (R' in place of R) and d_k = R_k' d_Bk:
+//   dr/drho = A b,  dr/dp_f = rho A,  dr/dp_k = -rho A,
+//   dr/dphi_f = -A R_f' [d_Bf + rho o_Bf]_x Jr(phi_f),
+//   dr/dphi_k = (rho A R_k' [o_Bk]_x + weight [u]_x R_k' [d_Bk]_x) Jr(phi_k)
+// (the last term from r = weight d_k x u: dr = -weight [u]_x dd_k).
+// Tested against AutoDiffCostFunction<InitRayRotCost>
+// (tests/solver/init_costs_test.cc).
+class InitRayRotCostAnalytic : public ceres::SizedCostFunction<3, 1, 3, 3, 3, 3> {
+ public:
+  explicit InitRayRotCostAnalytic(const InitRayRotCost& c) : c_(c) {}
+  bool Evaluate(double const* const* x, double* r, double** J) const override {
+    const RayGeometry& g = c_.g;
+    const double rho = x[0][0];
+    const Eigen::Map<const Eigen::Vector3d> phi_f(x[3]), phi_k(x[4]);
+    const Eigen::Matrix3d Rf = c_.R_f * SO3d::exp(phi_f).matrix();
+    const Eigen::Matrix3d Rk = c_.R_k * SO3d::exp(phi_k).matrix();
+    if (!RayAngleResidual<double>(Rf, Rk, g.d_Bf, g.o_Bf, g.d_Bk, g.o_Bk, rho, x[1], x[2], g.weight,
+                                  r)) {
+      return false;
+    }
+    if (J == nullptr) return true;
+    const Eigen::Vector3d d_f = Rf * g.d_Bf, d_k = Rk * g.d_Bk;
+    const Eigen::Vector3d b = Eigen::Map<const Eigen::Vector3d>(x[1]) -
+                              Eigen::Map<const Eigen::Vector3d>(x[2]) + Rf * g.o_Bf - Rk * g.o_Bk;
+    const Eigen::Vector3d m = d_f + rho * b;
+    const double n = m.norm();
+    const Eigen::Vector3d u = m / n;
+    const Eigen::Matrix3d A =
+        (g.weight / n) * SO3d::hat(d_k) * (Eigen::Matrix3d::Identity() - u * u.transpose());
+    using RowMat3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
+    if (J[0]) {
+      Eigen::Map<Eigen::Vector3d> J_rho(J[0]);
+      J_rho = A * b;
+    }
+    if (J[1]) {
+      Eigen::Map<RowMat3> J_pf(J[1]);
+      J_pf = rho * A;
+    }
+    if (J[2]) {
+      Eigen::Map<RowMat3> J_pk(J[2]);
+      J_pk = -rho * A;
+    }
+    if (J[3]) {
+      Eigen::Map<RowMat3> J_phif(J[3]);
+      J_phif = -A * Rf * SO3d::hat(g.d_Bf + rho * g.o_Bf) * SO3d::rightJacobian(phi_f);
+    }
+    if (J[4]) {
+      Eigen::Map<RowMat3> J_phik(J[4]);
+      J_phik =
+          (rho * A * Rk * SO3d::hat(g.o_Bk) + g.weight * SO3d::hat(u) * Rk * SO3d::hat(g.d_Bk)) *
+          SO3d::rightJacobian(phi_k);
+    }
+    return true;
+  }
+
+ private:
+  InitRayRotCost c_;
+};
+
 // Weak depth prior, in log depth so that it does not saturate as a point
 // recedes (an inverse-depth prior is bounded as rho -> 0 and let the scale
 // of the vision stage run away): r = ln(rho d0) / sigma_ln, sigma_ln = 1

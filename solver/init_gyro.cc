@@ -161,8 +161,7 @@ std::vector<GyroCandidate> GyroBiasCandidates(const SolverInput& input, const So
 bool PlausibleAlignment(const InitReport& rep, const Vec3& ba, double sigma, std::string* why,
                         double* score) {
   const double dg = std::abs(rep.gravity_norm - kGravity);
-  const double rms =
-      rep.joint_rejected || rep.joint_sigma_px <= 0 ? rep.vision_sigma_px : rep.joint_sigma_px;
+  const double rms = KeptRaySigmaPx(rep);
   *score = dg / 1.0 + ba.norm() / 0.5 + rms / (4.0 * sigma);
   std::ostringstream m;
   if (!(dg <= 1.0)) m << "|g| off by " << dg << " m/s^2; ";

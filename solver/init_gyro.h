@@ -89,6 +89,12 @@ std::vector<GyroCandidate> GyroBiasCandidates(const SolverInput& input, const So
                                               const GyroChain& chain0, InitReport* report,
                                               std::vector<RelativeRotation>* rel_out);
 
+// The robust ray sigma (px) of an attempt's kept stage: C's, or A's where C
+// was rejected (RayRobustSigmaPx).
+inline double KeptRaySigmaPx(const InitReport& rep) {
+  return rep.joint_rejected || rep.joint_sigma_px <= 0 ? rep.vision_sigma_px : rep.joint_sigma_px;
+}
+
 // Plausibility of an inertial alignment (vi_init.h): the unconstrained
 // linear |g| within 1 m/s^2 of 9.80665, |b_a| <= 0.5 m/s^2 (beyond a MEMS
 // accelerometer's turn-on range), the robust ray sigma of the kept stage

@@ -21,7 +21,6 @@ namespace pt {
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 
-
 // Observation i usable as a ray constraint against its landmark's first ray.
 bool IsConstraint(const SolverInput& in, const Rays& rays, size_t i) {
   const int j = in.observations[i].landmark_index;
@@ -70,8 +69,6 @@ double RayRobustSigmaPx(const SolverInput& in, const Rays& rays, const std::vect
   if (e2s.empty()) return 0.0;
   return std::sqrt(MedianOf(e2s) / (2.0 * std::log(2.0)));
 }
-
-
 
 namespace {
 
@@ -127,7 +124,7 @@ Status RunStages(const SolverInput& input, const SolveOptions& options, const Ra
     } else {
       rep->vision_seed = "rotation only: " + how;
       rep->warnings.push_back("--no-imu init: " + how +
-                                 "; positions seeded at zero (rotation-only seed)");
+                              "; positions seeded at zero (rotation-only seed)");
     }
   }
   const double huber = 3.0;
@@ -142,11 +139,9 @@ Status RunStages(const SolverInput& input, const SolveOptions& options, const Ra
         problem.AddResidualBlock(new InitRayCostAnalytic(InitRayCost{g, R[kf], R[k]}),
                                  new ceres::HuberLoss(huber), &rho[j], p[kf].data(), p[k].data());
       } else {
-        auto* c = new InitRayRotCost{g, R[kf], R[k]};
-        problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<InitRayRotCost, 3, 1, 3, 3, 3, 3>(c),
-            new ceres::HuberLoss(huber), &rho[j], p[kf].data(), p[k].data(), phi[kf].data(),
-            phi[k].data());
+        problem.AddResidualBlock(new InitRayRotCostAnalytic(InitRayRotCost{g, R[kf], R[k]}),
+                                 new ceres::HuberLoss(huber), &rho[j], p[kf].data(), p[k].data(),
+                                 phi[kf].data(), phi[k].data());
       }
     });
     AddDepthPriors(has_point, d0, &rho, &problem);
@@ -157,7 +152,7 @@ Status RunStages(const SolverInput& input, const SolveOptions& options, const Ra
     if (!imu && problem.HasParameterBlock(phi[0].data())) {
       problem.SetParameterBlockConstant(phi[0].data());
     }
-    ceres::Solver::Options so = SchurOptions(options, 50);
+    ceres::Solver::Options so = SchurOptions(options, imu ? 50 : 150);
     std::vector<double*> e, f;
     for (int j = 0; j < nl; ++j) {
       if (has_point[j]) e.push_back(&rho[j]);
@@ -200,9 +195,9 @@ Status RunStages(const SolverInput& input, const SolveOptions& options, const Ra
       if (!win.valid[k]) continue;
       ceres::CostFunction* cost = MakeInitImuCost(R[k], win.pim[k]);
       if (cost == nullptr) continue;
-      win_blocks.emplace_back(k, problem.AddResidualBlock(cost, nullptr, pb[k].data(), v[k].data(),
-                                                          pb[k + 1].data(), v[k + 1].data(),
-                                                          g_G.data(), ba.data()));
+      win_blocks.emplace_back(
+          k, problem.AddResidualBlock(cost, nullptr, pb[k].data(), v[k].data(), pb[k + 1].data(),
+                                      v[k + 1].data(), g_G.data(), ba.data()));
       in_b[k] = in_b[k + 1] = true;
     }
     int ties = 0;
@@ -314,7 +309,7 @@ Status RunStages(const SolverInput& input, const SolveOptions& options, const Ra
     }
     if (!(scale > 1e-3) || !std::isfinite(scale)) {
       rep->warnings.push_back("init: inertial alignment found no positive scale (" +
-                                 std::to_string(scale) + "); the vision scale is kept");
+                              std::to_string(scale) + "); the vision scale is kept");
       scale = 1.0;
     }
     const double s = scale;
@@ -371,10 +366,10 @@ Status RunStages(const SolverInput& input, const SolveOptions& options, const Ra
                      rep->joint_sigma_px > 1.5 * rep->vision_sigma_px + 0.5 * sigma;
     if (bad) {
       rep->joint_rejected = true;
-      rep->warnings.push_back(
-          "init: joint visual-inertial refinement rejected (ray sigma " +
-          std::to_string(rep->joint_sigma_px) + " px vs " + std::to_string(rep->vision_sigma_px) +
-          " px after the vision stage); using the inertial alignment");
+      rep->warnings.push_back("init: joint visual-inertial refinement rejected (ray sigma " +
+                              std::to_string(rep->joint_sigma_px) + " px vs " +
+                              std::to_string(rep->vision_sigma_px) +
+                              " px after the vision stage); using the inertial alignment");
       p = pB;
       v = vB;
       g_G = gB;
@@ -384,6 +379,5 @@ Status RunStages(const SolverInput& input, const SolveOptions& options, const Ra
   }
   return Status::Ok();
 }
-
 
 }  // namespace pt

@@ -45,6 +45,8 @@ bool SolveOptions::Check(std::string* why) const {
   c.Require(ceres_threads >= 0, "ceres_threads", ceres_threads, ">= 0; 0 and 1: one thread");
   c.Require(Finite(init.default_depth_m) && init.default_depth_m > 0, "init.default_depth_m",
             init.default_depth_m, "> 0");
+  c.Require(Finite(init.restart_above_sigmas) && init.restart_above_sigmas >= 0,
+            "init.restart_above_sigmas", init.restart_above_sigmas, ">= 0");
   c.Require(Finite(model.noise_px) && model.noise_px >= 0, "model.noise_px", model.noise_px,
             ">= 0; 0: estimated");
   c.Require(Finite(model.initial_noise_px) && model.initial_noise_px > 0, "model.initial_noise_px",

@@ -53,6 +53,15 @@ struct SolveOptions {
     // VisionStructureStart, issue 13) before going on from the least
     // implausible one.
     bool retry_from_vision_structure = true;
+    // The same restart also when the kept candidate is plausible but its
+    // joint ray sigma is above restart_above_sigmas x the track sigma (its
+    // gyro rotations drift: the bundle adjustment would spend its
+    // iterations on the tilt); the restart is kept when plausible and its
+    // ray sigma lower. 0: off. At 3: focus_pull (ideal take, 3.3 sigmas)
+    // restarts, 99 -> 61 iterations of the adjustment, 37 -> 25 s; handheld
+    // (2.2 sigmas) does not: there the restart cost 1.8 s and saved none.
+    // (docs/solver.md "Speed of the bundle adjustment")
+    double restart_above_sigmas = 3.0;
   } init;
 
   // The measurement model and the priors (init, bundle adjustment, outliers).
@@ -62,7 +71,7 @@ struct SolveOptions {
     // The track noise sigma (px) the solve starts from: noise_px when given
     // (> 0), else initial_noise_px (until the MAD estimate replaces it).
     double StartNoisePx() const { return noise_px > 0 ? noise_px : initial_noise_px; }
-    ImuNoiseParams imu_noise;       // documented MEMS class (imu/imu_noise.h)
+    ImuNoiseParams imu_noise;  // documented MEMS class (imu/imu_noise.h)
     // Priors on the first frame's biases, 1 sigma: a factory-calibrated MEMS
     // class (K61 calibration leaves a few mg of accelerometer bias). On a short
     // shot with little rotation the accelerometer bias and the tilt of gravity

@@ -125,8 +125,8 @@ struct ReprojectionSimilarityResidual {
 class ReprojectionSimilarityCost final : public ceres::SizedCostFunction<2, 7, 3> {
  public:
   ReprojectionSimilarityCost(const CookeCamera* camera, const SE3d& T_C_B,
-                             const Eigen::Vector2d& uv, double sigma_px,
-                             const Eigen::Vector3d& p_W, const Eigen::Vector3d& centre)
+                             const Eigen::Vector2d& uv, double sigma_px, const Eigen::Vector3d& p_W,
+                             const Eigen::Vector3d& centre)
       : inner_(camera, T_C_B, uv, sigma_px), p_(p_W), c_(centre) {}
 
   bool Evaluate(double const* const* parameters, double* residuals,

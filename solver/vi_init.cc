@@ -98,7 +98,8 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
     const long n_all = std::count(has_point.begin(), has_point.end(), true);
     options.progress("init: stages A-C on " + std::to_string(n_taken) + " of " +
                      std::to_string(n_all) + " landmarks (the longest tracks, at least " +
-                     std::to_string(kInitPointsPerFrame) + " a frame); the others from their poses");
+                     std::to_string(kInitPointsPerFrame) +
+                     " a frame); the others from their poses");
   }
   std::vector<int> nobs_frame(nf, 0);
   ForEachConstraint(input, rays, [&](size_t, int j, int kf, int k) {
@@ -184,9 +185,12 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
       }
       if (consider(c.source, c.b_g, std::move(s), gc, c.source)) break;
     }
-    if (have && !sol.rep.plausible && options.init.retry_from_vision_structure) {
+    const bool rough = have && sol.rep.plausible && options.init.restart_above_sigmas > 0 &&
+                       KeptRaySigmaPx(sol.rep) > options.init.restart_above_sigmas * sigma;
+    if (have && (!sol.rep.plausible || rough) && options.init.retry_from_vision_structure) {
       // Another start: the vision-only structure's rotations.
-      const bool vis = report->gyro_bias_pairs > 0;
+      // From the vision candidate's b_g and td, or the kept (plausible) one's.
+      const bool vis = report->gyro_bias_pairs > 0 && !rough;
       const Vec3 b_g = vis ? report->gyro_bias_vision : sol.bg;
       const double td = vis ? report->td_vision_s : sol.td_s;
       InitSolution s;
@@ -196,7 +200,28 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
                                &why)) {
         const std::string source = (vis ? "vision" : report->gyro_bias_source) +
                                    std::string(", rotations from the vision-only structure");
-        if (consider("vision-structure rotations,", b_g, std::move(s), gc, source)) {
+        if (rough) {
+          // Kept only if plausible and closer to the tracks.
+          std::string why_r;
+          double score_r = 0;
+          const bool ok = PlausibleAlignment(s.rep, s.ba, sigma, &why_r, &score_r);
+          std::ostringstream line;
+          line << "vision-structure rotations (the kept start's ray sigma "
+               << KeptRaySigmaPx(sol.rep) << " px is above " << options.init.restart_above_sigmas
+               << " track sigmas), b_g (" << b_g.transpose() << ") rad/s: |g| "
+               << s.rep.gravity_norm << " m/s^2, |b_a| " << s.ba.norm() << " m/s^2, ray sigma "
+               << s.rep.vision_sigma_px << " / " << s.rep.joint_sigma_px
+               << " px: " << (ok ? "plausible" : why_r);
+          const bool better = ok && KeptRaySigmaPx(s.rep) < KeptRaySigmaPx(sol.rep);
+          line << (better ? "; kept" : "; not kept");
+          report->attempts.push_back(line.str());
+          if (better) {
+            sol = std::move(s);
+            sol.rep.plausible = true;
+            report->gyro_bias_source = source;
+            chain = gc;
+          }
+        } else if (consider("vision-structure rotations,", b_g, std::move(s), gc, source)) {
           sol.rep.warnings.push_back(
               "init: no gyro-bias candidate gave a plausible inertial alignment from the gyro's "
               "rotations; started again from the vision-only structure's rotations (plausible)");
@@ -209,7 +234,8 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
       std::ostringstream m;
       m << "init: gyro bias from the vision (" << report->gyro_bias_vision.transpose()
         << ") rad/s, sigma " << report->gyro_bias_vision_sigma << ", " << report->gyro_bias_pairs
-        << " frame pairs, td " << report->td_vision_s * 1e3 << " ms, rms " << report->gyro_bias_rms_rad;
+        << " frame pairs, td " << report->td_vision_s * 1e3 << " ms, rms "
+        << report->gyro_bias_rms_rad;
       if (report->static_found) {
         m << "; static frames " << report->static_first << "-" << report->static_last
           << ", mean gyro (" << report->gyro_bias_static.transpose() << ")";
@@ -226,8 +252,8 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
     }
   } else {
     sol.R = ChainWahba(input, rays, &report->warnings);
-    const Status st = RunStages(input, options, rays, has_point, nobs_frame, FrameWindows{},
-                                GyroChain{}, &sol);
+    const Status st =
+        RunStages(input, options, rays, has_point, nobs_frame, FrameWindows{}, GyroChain{}, &sol);
     if (!st.ok()) return st;
   }
   {

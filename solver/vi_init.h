@@ -36,7 +36,11 @@
 //    from there; kept if plausible or less implausible (a 2 s IMU gap on a
 //    96-frame handheld: the gyro chain's best |b_a| 0.79 m/s^2 and ray sigma
 //    2.15 px, failed; from the structure |b_a| 0.06, 0.38 px, solved at 0.55
-//    mm). The stages: solver/init_stages.h.
+//    mm). The same start also when the kept candidate is plausible but its
+//    ray sigma is above init.restart_above_sigmas (3) track sigmas, from
+//    the kept candidate's b_g and td, kept if plausible and closer to the
+//    tracks (the ideal focus_pull: 1.65 -> 0.35 px, the adjustment's
+//    iterations 99 -> 61). The stages: solver/init_stages.h.
 //    The kept b_g goes into the state (every frame's b_g), and the kept
 //    candidate's td (the full solve refines it).
 // 2. Vision stage (A): structure and positions up to scale, rotations fixed:

@@ -24,9 +24,10 @@ void ExpectRoundedToTheFileFloats(const SynthLens& lens) {
   for (size_t p = 0; p < r.poly.size(); ++p) {
     for (size_t j = 0; j < 4; ++j, ++k) {
       EXPECT_EQ(r.poly[p][j], double(d[k])) << lens.name << " " << LensParamName(int(p)) << j;
-      // The nearest float32: within half an ulp of the original.
-      const double ulp = std::ldexp(1.0, std::ilogb(lens.poly[p][j]) - 23);
+      // The nearest float32: within half an ulp of the original (ilogb(0)
+      // is INT_MIN: zero is exact, and skipped).
       if (lens.poly[p][j] != 0) {
+        const double ulp = std::ldexp(1.0, std::ilogb(lens.poly[p][j]) - 23);
         EXPECT_LE(std::fabs(r.poly[p][j] - lens.poly[p][j]), 0.5 * ulp);
       }
     }

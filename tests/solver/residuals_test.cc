@@ -267,8 +267,7 @@ TEST(SyntheticBa, ConvergesFromPerturbedStartWithGaugeHeld) {
     // first-last distance and the tilt by the last frame's vertical, priors
     // that, like gravity and the IMU, leave the yaw and the position a gauge
     // (the gauge test is about the first frame only).
-    const Eigen::Vector3d g_last =
-        T_W_B_true[nf - 1].so3().inverse() * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d g_last = T_W_B_true[nf - 1].so3().inverse() * Eigen::Vector3d::UnitZ();
     problem->AddResidualBlock(
         new ceres::AutoDiffCostFunction<VerticalPrior, 3, 7>(new VerticalPrior{g_last}), nullptr,
         (*Tv)[nf - 1].data());
