@@ -61,6 +61,43 @@ struct InitRayCost {
   }
 };
 
+// The ray residual's linearisation shared by the analytic costs below, at
+// rotations R_f, R_k (d = R d_B, b = p_f - p_k + R_f o_Bf - R_k o_Bk,
+// m = d_f + rho b, u = m / |m|): A = dr/dm = weight [d_k]_x (I - u u^T) / |m|,
+// and the rows of rho and the positions into J[0..2] where asked,
+//   dr/drho = A b,   dr/dp_f = rho A,   dr/dp_k = -rho A.
+struct RayLinearisation {
+  Eigen::Matrix3d A;
+  Eigen::Vector3d u;
+};
+inline RayLinearisation RayDepthPositionJacobians(const Eigen::Matrix3d& R_f,
+                                                  const Eigen::Matrix3d& R_k, const RayGeometry& g,
+                                                  double rho, const double* p_f, const double* p_k,
+                                                  double** J) {
+  const Eigen::Vector3d d_f = R_f * g.d_Bf, d_k = R_k * g.d_Bk;
+  const Eigen::Vector3d b = Eigen::Map<const Eigen::Vector3d>(p_f) -
+                            Eigen::Map<const Eigen::Vector3d>(p_k) + R_f * g.o_Bf - R_k * g.o_Bk;
+  const Eigen::Vector3d m = d_f + rho * b;
+  const double n = m.norm();
+  RayLinearisation l;
+  l.u = m / n;
+  l.A = (g.weight / n) * SO3d::hat(d_k) * (Eigen::Matrix3d::Identity() - l.u * l.u.transpose());
+  using RowMat3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
+  if (J[0]) {
+    Eigen::Map<Eigen::Vector3d> J_rho(J[0]);
+    J_rho = l.A * b;
+  }
+  if (J[1]) {
+    Eigen::Map<RowMat3> J_pf(J[1]);
+    J_pf = rho * l.A;
+  }
+  if (J[2]) {
+    Eigen::Map<RowMat3> J_pk(J[2]);
+    J_pk = -rho * l.A;
+  }
+  return l;
+}
+
 // InitRayCost with its Jacobian by hand (speed, issue 17: the autodiff
 // version was a quarter of the init's time on a focus pull). The residual is
 // RayAngleResidual<double>, the same function autodiff differentiates; with
@@ -80,30 +117,7 @@ class InitRayCostAnalytic : public ceres::SizedCostFunction<3, 1, 3, 3> {
       return false;
     }
     if (J == nullptr) return true;
-    const Eigen::Vector3d d_f = c_.R_f * g.d_Bf, d_k = c_.R_k * g.d_Bk;
-    const Eigen::Vector3d b = Eigen::Map<const Eigen::Vector3d>(x[1]) -
-                              Eigen::Map<const Eigen::Vector3d>(x[2]) + c_.R_f * g.o_Bf -
-                              c_.R_k * g.o_Bk;
-    const Eigen::Vector3d m = d_f + rho * b;
-    const double n = m.norm();
-    const Eigen::Vector3d u = m / n;
-    Eigen::Matrix3d dk_x;
-    dk_x << 0, -d_k.z(), d_k.y(), d_k.z(), 0, -d_k.x(), -d_k.y(), d_k.x(), 0;
-    const Eigen::Matrix3d A =
-        (g.weight / n) * dk_x * (Eigen::Matrix3d::Identity() - u * u.transpose());
-    using RowMat3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
-    if (J[0]) {
-      Eigen::Map<Eigen::Vector3d> J_rho(J[0]);
-      J_rho = A * b;
-    }
-    if (J[1]) {
-      Eigen::Map<RowMat3> J_pf(J[1]);
-      J_pf = rho * A;
-    }
-    if (J[2]) {
-      Eigen::Map<RowMat3> J_pk(J[2]);
-      J_pk = -rho * A;
-    }
+    RayDepthPositionJacobians(c_.R_f, c_.R_k, g, rho, x[1], x[2], J);
     return true;
   }
 
@@ -156,27 +170,9 @@ class InitRayRotCostAnalytic : public ceres::SizedCostFunction<3, 1, 3, 3, 3, 3>
       return false;
     }
     if (J == nullptr) return true;
-    const Eigen::Vector3d d_f = Rf * g.d_Bf, d_k = Rk * g.d_Bk;
-    const Eigen::Vector3d b = Eigen::Map<const Eigen::Vector3d>(x[1]) -
-                              Eigen::Map<const Eigen::Vector3d>(x[2]) + Rf * g.o_Bf - Rk * g.o_Bk;
-    const Eigen::Vector3d m = d_f + rho * b;
-    const double n = m.norm();
-    const Eigen::Vector3d u = m / n;
-    const Eigen::Matrix3d A =
-        (g.weight / n) * SO3d::hat(d_k) * (Eigen::Matrix3d::Identity() - u * u.transpose());
+    const RayLinearisation l = RayDepthPositionJacobians(Rf, Rk, g, rho, x[1], x[2], J);
+    const Eigen::Matrix3d& A = l.A;
     using RowMat3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
-    if (J[0]) {
-      Eigen::Map<Eigen::Vector3d> J_rho(J[0]);
-      J_rho = A * b;
-    }
-    if (J[1]) {
-      Eigen::Map<RowMat3> J_pf(J[1]);
-      J_pf = rho * A;
-    }
-    if (J[2]) {
-      Eigen::Map<RowMat3> J_pk(J[2]);
-      J_pk = -rho * A;
-    }
     if (J[3]) {
       Eigen::Map<RowMat3> J_phif(J[3]);
       J_phif = -A * Rf * SO3d::hat(g.d_Bf + rho * g.o_Bf) * SO3d::rightJacobian(phi_f);
@@ -184,7 +180,7 @@ class InitRayRotCostAnalytic : public ceres::SizedCostFunction<3, 1, 3, 3, 3, 3>
     if (J[4]) {
       Eigen::Map<RowMat3> J_phik(J[4]);
       J_phik =
-          (rho * A * Rk * SO3d::hat(g.o_Bk) + g.weight * SO3d::hat(u) * Rk * SO3d::hat(g.d_Bk)) *
+          (rho * A * Rk * SO3d::hat(g.o_Bk) + g.weight * SO3d::hat(l.u) * Rk * SO3d::hat(g.d_Bk)) *
           SO3d::rightJacobian(phi_k);
     }
     return true;
