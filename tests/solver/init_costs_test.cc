@@ -15,18 +15,26 @@ namespace {
 
 using Vec3 = Eigen::Vector3d;
 
+// A random frame pair's rotations and ray geometry: rotations up to ~1.7
+// rad, rays within ~17 deg of the axis, pupil offsets of a few mm, weights
+// 1000-7000 (f_px / sigma_px).
+void RandomPair(std::mt19937& rng, Eigen::Matrix3d* R_f, Eigen::Matrix3d* R_k, RayGeometry* g) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  *R_f = SO3d::exp(Vec3(u(rng), u(rng), u(rng))).matrix();
+  *R_k = SO3d::exp(Vec3(u(rng), u(rng), u(rng))).matrix();
+  g->d_Bf = Vec3(0.3 * u(rng), 0.2 * u(rng), 1.0).normalized();
+  g->d_Bk = Vec3(0.3 * u(rng), 0.2 * u(rng), 1.0).normalized();
+  g->o_Bf = 0.005 * Vec3(u(rng), u(rng), u(rng));
+  g->o_Bk = 0.005 * Vec3(u(rng), u(rng), u(rng));
+  g->weight = 1000.0 + 3000.0 * (u(rng) + 1.0);
+}
+
 TEST(InitRayCostAnalytic, MatchesAutodiff) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int trial = 0; trial < 200; ++trial) {
     InitRayCost c;
-    c.R_f = SO3d::exp(Vec3(u(rng), u(rng), u(rng))).matrix();
-    c.R_k = SO3d::exp(Vec3(u(rng), u(rng), u(rng))).matrix();
-    c.g.d_Bf = Vec3(0.3 * u(rng), 0.2 * u(rng), 1.0).normalized();
-    c.g.d_Bk = Vec3(0.3 * u(rng), 0.2 * u(rng), 1.0).normalized();
-    c.g.o_Bf = 0.005 * Vec3(u(rng), u(rng), u(rng));
-    c.g.o_Bk = 0.005 * Vec3(u(rng), u(rng), u(rng));
-    c.g.weight = 1000.0 + 3000.0 * (u(rng) + 1.0);
+    RandomPair(rng, &c.R_f, &c.R_k, &c.g);
     // Depth 0.3-300 m, and rho = 0 (a point at infinity) every tenth trial.
     const double depth = 0.3 * std::pow(10.0, 1.5 * (u(rng) + 1.0));
     double rho = trial % 10 == 0 ? 0.0 : 1.0 / depth;
@@ -67,13 +75,7 @@ TEST(InitRayRotCostAnalytic, MatchesAutodiff) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int trial = 0; trial < 200; ++trial) {
     InitRayRotCost c;
-    c.R_f = SO3d::exp(Vec3(u(rng), u(rng), u(rng))).matrix();
-    c.R_k = SO3d::exp(Vec3(u(rng), u(rng), u(rng))).matrix();
-    c.g.d_Bf = Vec3(0.3 * u(rng), 0.2 * u(rng), 1.0).normalized();
-    c.g.d_Bk = Vec3(0.3 * u(rng), 0.2 * u(rng), 1.0).normalized();
-    c.g.o_Bf = 0.005 * Vec3(u(rng), u(rng), u(rng));
-    c.g.o_Bk = 0.005 * Vec3(u(rng), u(rng), u(rng));
-    c.g.weight = 1000.0 + 3000.0 * (u(rng) + 1.0);
+    RandomPair(rng, &c.R_f, &c.R_k, &c.g);
     const double depth = 0.3 * std::pow(10.0, 1.5 * (u(rng) + 1.0));
     double rho = trial % 10 == 0 ? 0.0 : 1.0 / depth;
     Vec3 p_f(u(rng), u(rng), u(rng)), p_k(u(rng), u(rng), u(rng));
