@@ -84,8 +84,8 @@ void Setup(CLI::App& app) {
       "points.csv, imu_truth.csv, params.json with every value chosen). The same seed gives\n"
       "the same bytes. Models and defaults: docs/datasets_synth.md.\n"
       "By default a shot is a real take (issue 13; --ideal-take drops all of it): handheld,\n"
-      "dolly and crane_long rest 2 s before \"action\" and after \"cut\" with a bump in the\n"
-      "first rest (the dolly's rails vibrate), and every simulated scenario but\n"
+      "dolly, crane_long and crane_repeat rest 2 s before \"action\" and after \"cut\" with a\n"
+      "bump in the first rest (the dolly's rails vibrate), and every simulated scenario but\n"
       "cooke_example has a real IMU's errors: 5x the datasheet noise, consumer-MEMS\n"
       "turn-on biases, wandering biases. Each flag below overrides its part.\n" +
           ScenarioList());
@@ -143,14 +143,14 @@ void Setup(CLI::App& app) {
                   "camera-motion scenarios: the camera rests S seconds before and after the "
                   "motion (a take before \"action\" and after \"cut\"), which starts and stops "
                   "over 0.5 s with minimum-jerk ramps of its rate; adds 2 S + 0.5 s of frames "
-                  "(with --frames: the whole shot); default 2 for handheld, dolly and "
-                  "crane_long, 0 (no rest) with --ideal-take and for the others")
+                  "(with --frames: the whole shot); default 2 for handheld, dolly, "
+                  "crane_long and crane_repeat, 0 (no rest) with --ideal-take and for the others")
       ->check(CLI::Range(0.0, 600.0));
   auto* bump = cmd->add_flag(
       "--bump", args->bump,
       "camera-motion scenarios: a knock on the rig (2 mm, 0.3 deg of pitch, 6 Hz in a 0.08 s "
       "Gaussian window) in the first rest, or at 0.3 s without a rest; the default for "
-      "handheld, dolly and crane_long");
+      "handheld, dolly, crane_long and crane_repeat");
   cmd->add_flag("--no-bump", args->no_bump, "no knock on the rig")->excludes(bump);
   auto* vib = cmd->add_flag(
       "--track-vibration", args->track_vibration,

@@ -460,30 +460,70 @@ ScenarioSetup BuildLowTexture(const ScenarioContext& c, Rng& rng) {
   return out;
 }
 
+// The crane scenarios' frames per leg of crane_repeat (one crane_long move at
+// its 500-frame size).
+constexpr int kCraneLegFrames = 500;
+
 // crane_long: an outdoor crane move over 2000 frames (83 s at 24 fps):
 // the camera rises from 1.2 m to 7 m on an arc of 90 deg of radius 15 m
 // around a set of buildings, panning to keep them in view and tilting down;
-// about 200 tracks per frame. The performance case.
-ScenarioSetup BuildCraneLong(const ScenarioContext& c, Rng& rng) {
+// about 200 tracks per frame. The performance case. The same move is
+// stretched over any number of frames, so its accelerations fall with the
+// square of the length (issue 17: at 2000 frames 1/16 of the 500-frame
+// take's).
+//
+// crane_repeat (repeat = true): the same scene and arc at crane dynamics
+// instead: the 500-frame move (kCraneLegFrames, 20.8 s at 24 fps) up, then
+// back down along the same path, and again, whatever the frame count (2000
+// frames = four legs). Each leg starts and stops at rest (the arc angle, the
+// height and the tilt are minimum-jerk steps), so the accelerations stay
+// those of a 500-frame move however long the take.
+ScenarioSetup BuildCrane(const ScenarioContext& c, Rng& rng, bool repeat) {
   const double T = c.n_frames / c.fps;
+  // One leg: the whole shot for crane_long, kCraneLegFrames for crane_repeat.
+  const double TL = repeat ? kCraneLegFrames / c.fps : T;
+  const int legs = repeat ? std::max(1, int(std::ceil(T / TL - 1e-9))) : 1;
   ScenarioSetup out;
   const double focus = 15000.0, f_mm = c.lens.Param(kF, focus);
   const double R = 15.0;  // arc radius, m
   const Eigen::Vector3d centre(0, R, 0), eye0(0, 0, 4.0);
-  const double f_arc = 0.25 / T;  // a quarter turn over the shot
+  // The arc angle phi around the centre: a ramp of a quarter turn over the
+  // shot (crane_long), or a quarter turn up and back per leg pair.
+  ScalarProfile phi(0.0);
+  if (!repeat) phi.AddRamp(0.5 * M_PI / T);
+  for (int k = 0; repeat && k < legs; ++k) {
+    phi.AddStep(k * TL, (k + 1) * TL, (k % 2 == 0 ? 0.5 : -0.5) * M_PI);
+  }
   // The path of the pupil (the arc below), sampled: point densities fall
   // with the square of the distance d to its nearest sample, so that a
   // surface contributes about the same number of points per image area
   // wherever it is (points per steradian ~ density d^2): the tracks per
   // frame stay near ~200 over the whole move instead of tripling when the
-  // camera rises over the far buildings.
+  // camera rises over the far buildings. The odd legs of crane_repeat
+  // retrace the even ones (minimum-jerk steps are symmetric: 1 - s(tau) =
+  // s(1 - tau)), so one leg's path is the whole path.
   CameraMove m;
-  m.pivot[0] = ScalarProfile(0.0).AddSinusoid(R, f_arc, 0.0);
-  m.pivot[1] = ScalarProfile(R).AddSinusoid(R, f_arc, -M_PI / 2);
-  m.pivot[2] = ScalarProfile(1.2).AddStep(0, 0.8 * T, 5.8).AddSinusoid(0.3, 3.0 / T, 0.0);
+  m.pivot[0] = ScalarProfile(0.0).AddSinOf(R, phi, 0.0);
+  m.pivot[1] = ScalarProfile(R).AddSinOf(R, phi, -M_PI / 2);
+  // A bob of the arm: three slow sines over crane_long; in crane_repeat two
+  // raised cosines per leg (0 -> 0.3 m -> 0 and again), so that every leg
+  // starts and ends at rest.
+  m.pivot[2] = ScalarProfile(1.2);
+  if (repeat) {
+    m.pivot[2].AddConstant(0.15).AddSinusoid(-0.15, 2.0 / TL, M_PI / 2);
+  } else {
+    m.pivot[2].AddSinusoid(0.3, 3.0 / TL, 0.0);
+  }
+  for (int k = 0; k < legs; ++k) {
+    if (k % 2 == 0) {
+      m.pivot[2].AddStep(k * TL, (k + 0.8) * TL, 5.8);
+    } else {
+      m.pivot[2].AddStep((k + 0.2) * TL, (k + 1) * TL, -5.8);
+    }
+  }
   std::vector<Eigen::Vector3d> path;
   for (int i = 0; i <= 64; ++i) {
-    const double t = T * i / 64.0;
+    const double t = std::min(T, TL) * i / 64.0;
     path.emplace_back(m.pivot[0].Eval(t).v, m.pivot[1].Eval(t).v, m.pivot[2].Eval(t).v);
   }
   auto path_distance = [&](const Eigen::Vector3d& p) {
@@ -535,11 +575,24 @@ ScenarioSetup BuildCraneLong(const ScenarioContext& c, Rng& rng) {
                    pitch, kMarkPx);
     }
   }
-  // The arc: angle phi = -90 deg + 90 deg t / T around the centre, so the
-  // position is exactly a pair of sinusoids; the pan follows phi (a ramp)
-  // with a slow sway; the height rises 1.2 -> 7 m (minimum jerk) with a bob.
-  m.pan = ScalarProfile(0.0).AddRamp(0.5 * M_PI / T).AddSinusoid(5 * kDeg, 2.0 / T, 0.0);
-  m.tilt = ScalarProfile(2 * kDeg).AddStep(0.05 * T, 0.85 * T, -20 * kDeg);
+  // The arc: the pivot at angle phi - 90 deg around the centre (the sines of
+  // phi above); the pan follows phi with a slow sway; the height rises 1.2 ->
+  // 7 m (minimum jerk) with a bob; the tilt steps down on the way up (and,
+  // in crane_repeat, back on the way down, mirrored in time as the height).
+  m.pan = phi;
+  if (repeat) {
+    m.pan.AddConstant(2.5 * kDeg).AddSinusoid(-2.5 * kDeg, 2.0 / TL, M_PI / 2);
+  } else {
+    m.pan.AddSinusoid(5 * kDeg, 2.0 / TL, 0.0);
+  }
+  m.tilt = ScalarProfile(2 * kDeg);
+  for (int k = 0; k < legs; ++k) {
+    if (k % 2 == 0) {
+      m.tilt.AddStep((k + 0.05) * TL, (k + 0.85) * TL, -20 * kDeg);
+    } else {
+      m.tilt.AddStep((k + 0.15) * TL, (k + 0.95) * TL, 20 * kDeg);
+    }
+  }
   m.roll = ScalarProfile(0.0).AddSinusoid(0.4 * kDeg, 0.7, Uniform(rng, 0, 6.3));
   out.trajectory = MakeCameraTrajectory(m, PupilInBody(c.lens, focus));
   out.focus_mm = Constant(c, focus);
@@ -547,11 +600,27 @@ ScenarioSetup BuildCraneLong(const ScenarioContext& c, Rng& rng) {
   out.description =
       "outdoor crane: rise 1.2 -> 7 m along a 90 deg arc (r 15 m) around buildings, "
       "pan 90 deg, tilt +2 -> -18 deg";
+  if (repeat) {
+    out.description += "; up and back every " + std::to_string(kCraneLegFrames) +
+                       " frames, from rest to rest (" + std::to_string(legs) + " legs)";
+  }
   nlohmann::json j;
   j["rise_m"] = {1.2, 7.0};
   j["pan_deg"] = 90;
+  if (repeat) {
+    j["leg_frames"] = kCraneLegFrames;
+    j["legs"] = legs;
+  }
   out.details_json = DetailsWithCounts(std::move(j), out.scene);
   return out;
+}
+
+ScenarioSetup BuildCraneLong(const ScenarioContext& c, Rng& rng) {
+  return BuildCrane(c, rng, /*repeat=*/false);
+}
+
+ScenarioSetup BuildCraneRepeat(const ScenarioContext& c, Rng& rng) {
+  return BuildCrane(c, rng, /*repeat=*/true);
 }
 
 }  // namespace
@@ -578,6 +647,10 @@ const std::vector<ScenarioInfo>& Scenarios() {
       {"crane_long",
        "outdoor crane rise and 90 deg arc, ~200 tracks per frame; 2000 frames (performance)",
        2000.0 / 24.0, &BuildCraneLong},
+      {"crane_repeat",
+       "crane_long's scene and arc at crane dynamics: its 500-frame move up and back, "
+       "repeated, rest to rest each leg; 2000 frames (4 legs)",
+       2000.0 / 24.0, &BuildCraneRepeat},
       {"euroc_replay",
        "REAL recording (EuRoC V1_02 by default): its IMU samples on the lens clocks, its "
        "ground truth as the motion, a room scene; --replay-cut full|static_start|mid_flight",

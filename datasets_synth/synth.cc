@@ -51,7 +51,8 @@ bool SynthOptions::Check(std::string* why) const {
 }
 
 bool SynthOptions::RealTakeMotion(const std::string& name) {
-  return name == "handheld" || name == "dolly" || name == "crane_long";
+  return name == "handheld" || name == "dolly" || name == "crane_long" ||
+         name == "crane_repeat";
 }
 
 bool SynthOptions::RealTakeSensor(const std::string& name) {

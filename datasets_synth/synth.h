@@ -74,7 +74,7 @@ struct SynthOptions {
   // --ideal-take; the member defaults above are the ideal take (the building
   // blocks, which the library's own tests choose explicitly). For the
   // scenario already set in `scenario`:
-  //  - handheld, dolly, crane_long (RealTakeMotion): a rest of kRealTakeRestS
+  //  - handheld, dolly, crane_long, crane_repeat (RealTakeMotion): a rest of kRealTakeRestS
   //    before "action" and after "cut", a bump in the first rest, and on the
   //    dolly rail vibration;
   //  - every simulated camera-motion scenario (not cooke_example, which

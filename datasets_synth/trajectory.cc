@@ -26,6 +26,12 @@ ScalarProfile& ScalarProfile::AddRamp(double rate) {
   return *this;
 }
 
+ScalarProfile& ScalarProfile::AddSinOf(double amplitude, const ScalarProfile& angle,
+                                       double phase_rad) {
+  sin_ofs_.push_back({amplitude, phase_rad, std::make_shared<const ScalarProfile>(angle)});
+  return *this;
+}
+
 ScalarJet ScalarProfile::Eval(double t) const {
   ScalarJet j;
   j.v = constant_ + rate_ * t;
@@ -43,6 +49,13 @@ ScalarJet ScalarProfile::Eval(double t) const {
     j.v += s.amplitude * std::sin(ph);
     j.d1 += s.amplitude * w * std::cos(ph);
     j.d2 -= s.amplitude * w * w * std::sin(ph);
+  }
+  for (const SinOf& s : sin_ofs_) {
+    const ScalarJet a = s.angle->Eval(t);
+    const double c = std::cos(a.v + s.phase_rad), sn = std::sin(a.v + s.phase_rad);
+    j.v += s.amplitude * sn;
+    j.d1 += s.amplitude * c * a.d1;
+    j.d2 += s.amplitude * (c * a.d2 - sn * a.d1 * a.d1);
   }
   return j;
 }

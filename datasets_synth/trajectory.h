@@ -69,6 +69,11 @@ class ScalarProfile {
   ScalarProfile& AddSinusoid(double amplitude, double freq_hz, double phase_rad);
   // rate * t (a constant rate, e.g. the angle of a circular arc).
   ScalarProfile& AddRamp(double rate);
+  // amplitude * sin(angle(t) + phase_rad), angle another profile (e.g. a
+  // point on a circle whose angle starts and stops with minimum-jerk steps):
+  //   d/dt   = amplitude cos(a) a'
+  //   d2/dt2 = amplitude (cos(a) a'' - sin(a) a'^2),  a = angle(t) + phase.
+  ScalarProfile& AddSinOf(double amplitude, const ScalarProfile& angle, double phase_rad);
 
   ScalarJet Eval(double t) const;
 
@@ -79,9 +84,14 @@ class ScalarProfile {
   struct Sinusoid {
     double amplitude, freq_hz, phase_rad;
   };
+  struct SinOf {
+    double amplitude, phase_rad;
+    std::shared_ptr<const ScalarProfile> angle;
+  };
   double constant_ = 0, rate_ = 0;
   std::vector<Step> steps_;
   std::vector<Sinusoid> sinusoids_;
+  std::vector<SinOf> sin_ofs_;
 };
 
 struct BodyState {

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# scripts/sanitize.sh [--fast] [-- CTEST_ARGS...]
+# scripts/sanitize.sh [--fast | --replay] [-- CTEST_ARGS...]
 #
 # Builds the project with AddressSanitizer + UndefinedBehaviorSanitizer
 # (gcc: -fsanitize=address,undefined -fno-sanitize-recover=all
@@ -9,6 +9,10 @@
 #   --fast   only the readers' and the command line's tests: core/, imu/,
 #            lensmodel/, exports/, cli/, and the replay of every fuzz corpus
 #            (fuzz/<reader>_replay; builds only their targets and pupiltrack)
+#   --replay the fuzz corpus replays only (fuzz/<reader>_replay: every reader of
+#            a shot folder on every corpus file, ~2,300 inputs); builds only
+#            the readers' libraries and the harnesses, no solver: the part CI
+#            runs (.ci/run, the README's test command)
 # Figures of the last runs: README.md, "Fuzzing and sanitizers".
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,8 +21,9 @@ ctest_args=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --fast) fast=1 ;;
+    --replay) fast=2 ;;
     --) shift; ctest_args=("$@"); break ;;
-    *) echo "usage: scripts/sanitize.sh [--fast] [-- CTEST_ARGS...]" >&2; exit 2 ;;
+    *) echo "usage: scripts/sanitize.sh [--fast | --replay] [-- CTEST_ARGS...]" >&2; exit 2 ;;
   esac
   shift
 done
@@ -46,6 +51,9 @@ if [ $fast = 1 ]; then
   for c in fuzz/corpus/*/; do targets+=("fuzz_replay_$(basename "$c")"); done
   cmake --build $B -j"$jobs" --target "${targets[@]}"
   regex='^(core|imu|lensmodel|exports|cli|fuzz)/'
+elif [ $fast = 2 ]; then
+  cmake --build $B -j"$jobs" --target fuzz_replay_all
+  regex='^fuzz/'
 else
   cmake --build $B -j"$jobs"
   regex='.'
@@ -60,5 +68,6 @@ set +e
 ctest --test-dir $B -R "$regex" -j"$jobs" --output-on-failure "${ctest_args[@]}"
 rc=$?
 set -e
-echo "sanitize.sh: ctest exit $rc, $(( $(date +%s) - start )) s ($([ $fast = 1 ] && echo fast || echo full) suite)"
+mode=full; [ $fast = 1 ] && mode=fast; [ $fast = 2 ] && mode=replay
+echo "sanitize.sh: ctest exit $rc, $(( $(date +%s) - start )) s ($mode suite)"
 exit $rc

@@ -161,6 +161,50 @@ TEST(Scenario, CraneLongDefaultsTo2000FramesAndHasHundredsOfTracks) {
   EXPECT_GT(rise, 4.0);
 }
 
+// crane_repeat (issue 17): crane_long's scene and arc, but the 500-frame move
+// up and back, rest to rest, however long the take. At 1000 frames (one leg
+// up, one down): the top reached at the end of the first leg, the start
+// position again at the end of the second (the roll's sway is the only part
+// that is not periodic: < 2 mm at the pupil), at rest at each turn, and peak
+// accelerations those of a 500-frame move: >= 3x crane_long stretched over
+// the same 1000 frames (whose accelerations fall with the square of the
+// length; at the same length both peaks would be within a factor ~1.5).
+TEST(Scenario, CraneRepeatGoesUpAndBackAtCraneDynamics) {
+  const ScenarioInfo* info = FindScenario("crane_repeat");
+  ASSERT_NE(info, nullptr);
+  EXPECT_EQ(std::lround(info->default_duration_s * 24.0), 2000);
+  const SynthShot s = MakeAndCheck("crane_repeat", 1000);
+  // crane_long's density rule; more time near the ends of the arc than
+  // crane_long spends there (276 a frame at seed 21).
+  EXPECT_GT(Mean(s.tracks.visible_per_frame), 150.0);
+  EXPECT_LT(Mean(s.tracks.visible_per_frame), 350.0);
+  const Eigen::Vector3d p0 = s.frames[0].T_W_C.translation();
+  const Eigen::Vector3d p_top = s.frames[500].T_W_C.translation();
+  const Eigen::Vector3d p_end = s.frames[999].T_W_C.translation();
+  EXPECT_GT(p_top.z() - p0.z(), 5.0);
+  EXPECT_GT((p_top - p0).head<2>().norm(), 15.0);  // the 90 deg arc of radius 15 m: 21 m
+  EXPECT_LT((p_end - p0).norm(), 0.01);
+  const double fps = 24.0, TL = 500 / fps;
+  auto max_accel = [](const SynthShot& shot, double T) {
+    double a = 0;
+    for (double t = 0; t <= T; t += 0.05) a = std::max(a, shot.trajectory->At(t).a_W.norm());
+    return a;
+  };
+  for (double t : {TL, 2 * TL}) {
+    EXPECT_LT(s.trajectory->At(t).v_W.norm(), 0.02) << "at rest at the turn, t = " << t;
+  }
+  SynthOptions o;
+  o.scenario = "crane_long";
+  o.frames = 1000;
+  o.seed = 21;
+  auto stretched = BuildSynthShot(o);
+  ASSERT_TRUE(stretched.ok()) << stretched.error();
+  const double a_repeat = max_accel(s, 2 * TL), a_long = max_accel(*stretched, 2 * TL);
+  std::cerr << "peak acceleration: crane_repeat " << a_repeat << " m/s^2, crane_long "
+            << a_long << " m/s^2 (1000 frames)\n";
+  EXPECT_GT(a_repeat, 3.0 * a_long);
+}
+
 TEST(Scenario, CookeExampleHasNoScene) {
   SynthOptions o;
   o.frames = 30;

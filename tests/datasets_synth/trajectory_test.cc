@@ -96,6 +96,25 @@ TEST(MinimumJerkStep, DerivativesAndEnds) {
   EXPECT_NEAR(MinimumJerkStep(0.5)[0], 0.5, 1e-15);
 }
 
+// A sine of another profile (a point on a circle whose angle starts and stops
+// with minimum-jerk steps and sways): value, rate and acceleration against
+// central differences of the value, inside the steps and at their ends. A
+// wrong sign or a missing a'^2 term moves d2 by ~amplitude * a'^2 ~ 0.1.
+TEST(ScalarProfile, SinOfDerivativesMatchNumeric) {
+  ScalarProfile angle = ScalarProfile(0.3).AddStep(1.0, 4.0, 1.5).AddStep(4.0, 6.5, -1.5);
+  angle.AddSinusoid(0.05, 0.7, 0.4);
+  ScalarProfile p = ScalarProfile(2.0).AddSinOf(15.0, angle, -M_PI / 2);
+  for (double t = 0.0; t <= 7.0; t += 0.0731) {
+    const double h = 1e-4;
+    const ScalarJet j = p.Eval(t);
+    const ScalarJet a = angle.Eval(t);
+    EXPECT_NEAR(j.v, 2.0 + 15.0 * std::sin(a.v - M_PI / 2), 1e-12) << t;
+    EXPECT_NEAR((p.Eval(t + h).v - p.Eval(t - h).v) / (2 * h), j.d1, 1e-6) << t;
+    EXPECT_NEAR((p.Eval(t + h).d1 - p.Eval(t - h).d1) / (2 * h), j.d2, 1e-5) << t;
+    EXPECT_NEAR((p.Eval(t + h).v - 2 * j.v + p.Eval(t - h).v) / (h * h), j.d2, 2e-3) << t;
+  }
+}
+
 TEST(ParametricTrajectory, AnalyticDerivativesMatchNumericMoving) {
   for (uint64_t seed = 1; seed <= 5; ++seed) {
     const ParametricTrajectory traj = MovingTrajectory(seed);

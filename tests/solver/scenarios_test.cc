@@ -169,6 +169,23 @@ TEST(ScenarioSolve, CraneLongKeyframed) {
   EXPECT_LE(s.ev_rot.rotation_rmse_deg, 0.02);
 }
 
+// crane_repeat at its 2000 frames (issue 17): crane_long's arc at crane
+// dynamics (the 500-frame move up and back, four legs, rest to rest), where
+// the 0.15 %-of-path target applies again (it does not to crane_long
+// stretched over 2000 frames, whose accelerations are 1/16 of these).
+// Keyframed like every long shot; the full solve's targets.
+TEST(ScenarioSolve, CraneRepeat2000) {
+  const Solved& s = SolveScenario("crane_repeat", 2000, "");
+  std::cerr << "crane_repeat 2000: keyframe stride " << s.result.keyframe_stride << ", "
+            << s.result.keyframes << " keyframes, position RMSE " << s.ev.position_rmse_m * 1e3
+            << " mm = " << 100.0 * s.ev.position_rmse_m / s.ev.path_length_m << " % of "
+            << s.ev.path_length_m << " m\n";
+  EXPECT_GT(s.result.keyframe_stride, 1);
+  EXPECT_GT(s.ev.path_length_m, 80.0);  // four legs of ~22 m
+  CheckCommon(s);
+  EXPECT_LE(s.ev.position_rmse_m, 0.0015 * s.ev.path_length_m);
+}
+
 // Vision only on the keyframed path: no inertial prediction between the
 // keyframes (poses interpolated, then resected); vision-only targets of the
 // no_imu test (RMS within 15 % of the track noise, rotation after the
