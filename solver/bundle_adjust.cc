@@ -18,9 +18,9 @@ namespace {
 
 // The reported uncertainties from the marginal covariance mc of a solved
 // problem: the 1-sigmas of td, the first-frame biases (block fb), the tilt of
-// the first frame (its 2-dim gauge block) and the scale (the first-to-last
-// distance, last pose); the joint [td; b_a; b_g] covariance; and how well
-// each is determined (solver/covariance.h: DetermineParameter against its
+// the first frame (its 2-dim gauge block) and the scale (the distance from
+// the first frame to `last`, BundleAdjuster::ScaleFrame: the farthest); the joint [td; b_a; b_g]
+// covariance; and how well each is determined (solver/covariance.h: DetermineParameter against its
 // prior, WeakDirections of the prior-bearing seven).
 void ReportedUncertainty(ceres::Problem& problem, const MarginalCovarianceResult& mc,
                          const SolveState* s, const double* td, int fb, int first, int last,
@@ -133,6 +133,29 @@ class BundleAdjuster {
       if (problem_.HasParameterBlock(s_->bias[k].data())) fb = k;
     }
     return fb;
+  }
+  // The frame that sets the scale (the reported scale sigma; vision only,
+  // the distance prior that holds it): the solved frame farthest from the
+  // first at the current estimate. Not simply the last: a take that comes
+  // back to where it started (crane_repeat, a pan and back) has a
+  // first-to-last distance near zero, which makes that distance's relative
+  // sigma meaningless (43 % reported on crane_repeat at 2000 frames whose
+  // scale error is 6e-5) and the vision-only prior degenerate. last_ when no
+  // solved frame is farther.
+  int ScaleFrame() const {
+    int best = last_;
+    double best_d = -1;
+    const Eigen::Vector3d p0(s_->T_W_B[first_][4], s_->T_W_B[first_][5], s_->T_W_B[first_][6]);
+    for (int k = first_ + 1; k <= last_; ++k) {
+      if (!problem_.HasParameterBlock(s_->T_W_B[k].data())) continue;
+      const Eigen::Vector3d p(s_->T_W_B[k][4], s_->T_W_B[k][5], s_->T_W_B[k][6]);
+      const double d = (p - p0).norm();
+      if (d > best_d) {
+        best_d = d;
+        best = k;
+      }
+    }
+    return best;
   }
 
   const SolverInput& in_;
@@ -322,14 +345,16 @@ void BundleAdjuster::AddPriors() {
                                   new ScalarPriorResidual{0.0, 1.0 / opt_.model.td_prior_sigma_s}),
                               nullptr, td);
   } else if (!opt_.use_imu && last_ != first_) {
-    // Vision only: hold the scale by the first-last distance.
+    // Vision only: hold the scale by the distance from the first frame to
+    // the farthest (ScaleFrame).
+    const int sf = ScaleFrame();
     const Eigen::Vector3d ta(s->T_W_B[first_][4], s->T_W_B[first_][5], s->T_W_B[first_][6]);
-    const Eigen::Vector3d tb(s->T_W_B[last_][4], s->T_W_B[last_][5], s->T_W_B[last_][6]);
+    const Eigen::Vector3d tb(s->T_W_B[sf][4], s->T_W_B[sf][5], s->T_W_B[sf][6]);
     const double d = std::max((tb - ta).norm(), 1e-3);
-    if (problem_.HasParameterBlock(s->T_W_B[last_].data())) {
+    if (sf != first_ && problem_.HasParameterBlock(s->T_W_B[sf].data())) {
       problem_.AddResidualBlock(new ceres::AutoDiffCostFunction<DistancePriorResidual, 1, 7, 7>(
                                     new DistancePriorResidual(d, 1e-4 * d)),
-                                nullptr, s->T_W_B[first_].data(), s->T_W_B[last_].data());
+                                nullptr, s->T_W_B[first_].data(), s->T_W_B[sf].data());
     }
   }
 }
@@ -402,7 +427,7 @@ void BundleAdjuster::Covariance(BaOutcome* out_ptr) {
   double* td = &s->td_s;
   VceSums* vce = config_.vce;
   const bool covariance = config_.covariance;
-  const int first = first_, last = last_;
+  const int first = first_, last = ScaleFrame();
   const bool want_vce = vce && out.usable && !vce_blocks_.empty();
   if (!((covariance || want_vce) && out.usable && any_imu_)) return;
   UseGaugeManifold();

@@ -2,7 +2,7 @@
 // problem over the observations in use (reprojection, Huber) and, IMU-aided,
 // the inertial windows between consecutive solved frames (preintegration at
 // the state's biases / td, bias random walk, the links over gaps), the weak
-// priors (first-frame biases, td; vision only: the first-last distance), in a
+// priors (first-frame biases, td; vision only: the distance from the first frame to the farthest), in a
 // canonical block order (solver/ordering.h); then, on request, the marginal
 // covariance (the reported uncertainties) and the IMU noise estimate's sums.
 // Modelled on COLMAP's BundleAdjustmentConfig / BundleAdjuster: the config

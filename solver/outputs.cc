@@ -185,8 +185,9 @@ Status WriteReportJson(const std::string& path, const SolverInput& in, const Sol
          "--no-imu-noise-estimation"}};
     j["scale"] = {{"relative_sigma", Num(res.uncertainty.scale_sigma_rel)},
                   {"note",
-                   "1-sigma of the first-to-last body distance over that distance "
-                   "(covariance of the last pose; the first is fixed by the gauge)"}};
+                   "1-sigma of the body distance from the first frame to the solved frame "
+                   "farthest from it, over that distance (covariance of that pose; the first "
+                   "is fixed by the gauge)"}};
   }
   j["covariance_ok"] = res.uncertainty.covariance_ok;
   if (opt.use_imu && res.uncertainty.covariance_ok) {

@@ -66,7 +66,7 @@ struct SolveUncertainty {
   // 1-sigma (0 when not computed).
   double td_sigma_s = 0;
   std::array<double, 6> bias_sigma{};  // first frame [b_a; b_g]
-  double scale_sigma_rel = 0;          // relative 1-sigma of the travelled distance
+  double scale_sigma_rel = 0;  // relative 1-sigma of the first frame's distance to the farthest
   // 1-sigma of the gravity direction (tilt of the first frame, the two free
   // directions of the gauge), rad: sqrt(trace) of their 2x2 covariance.
   double tilt_sigma_rad = 0;

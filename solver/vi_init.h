@@ -103,7 +103,7 @@
 // 3. Stage A with a free rotation correction per frame (R_k Exp(phi_k),
 //    phi_first = 0: InitRayRotCost), i.e. a ray bundle adjustment from that
 //    seed. W = the first body frame, scale from the depth prior (the final
-//    solve holds the first-to-last distance).
+//    solve holds the distance from the first frame to the farthest).
 // Measured (seed 1, default noise, final solve, eval's similarity
 // alignment): handheld 0.006 deg / 0.66 mm, dolly 0.003 deg / 0.28 mm,
 // focus_pull 0.010 deg / 0.46 mm (was 3.7 deg, 15 deg, 0.008 deg); nodal_pan
