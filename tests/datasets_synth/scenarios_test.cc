@@ -200,8 +200,8 @@ TEST(Scenario, CraneRepeatGoesUpAndBackAtCraneDynamics) {
   auto stretched = BuildSynthShot(o);
   ASSERT_TRUE(stretched.ok()) << stretched.error();
   const double a_repeat = max_accel(s, 2 * TL), a_long = max_accel(*stretched, 2 * TL);
-  std::cerr << "peak acceleration: crane_repeat " << a_repeat << " m/s^2, crane_long "
-            << a_long << " m/s^2 (1000 frames)\n";
+  std::cerr << "peak acceleration: crane_repeat " << a_repeat << " m/s^2, crane_long " << a_long
+            << " m/s^2 (1000 frames)\n";
   EXPECT_GT(a_repeat, 3.0 * a_long);
 }
 

@@ -37,12 +37,12 @@
 #include <nlohmann/json.hpp>
 
 #include "datasets_synth/synth.h"
-#include "eval/eval.h"
 #include "eval/align.h"
+#include "eval/eval.h"
 #include "solver/outputs.h"
 #include "solver/solve.h"
-#include "tests/solver/solver_test_util.h"
 #include "tests/solver/consistency_util.h"
+#include "tests/solver/solver_test_util.h"
 #include "tests/solver/synth_solve_util.h"
 
 namespace pt {
@@ -62,7 +62,8 @@ std::string ScratchDir(const std::string& name) {
 // it with the flags applied to `opt` (cached per key).
 const Solved& SolveScenario(const std::string& scenario, int frames, const std::string& flag) {
   static std::map<std::string, std::unique_ptr<Solved>> cache;
-  const std::string key = scenario + "_" + std::to_string(frames) + (flag.empty() ? "" : "_") + flag;
+  const std::string key =
+      scenario + "_" + std::to_string(frames) + (flag.empty() ? "" : "_") + flag;
   auto it = cache.find(key);
   if (it != cache.end()) return *it->second;
   auto s = std::make_unique<Solved>();
@@ -85,12 +86,10 @@ const Solved& SolveScenario(const std::string& scenario, int frames, const std::
   std::cerr << key << ": RMS " << s->result.rms_px << " px, position RMSE "
             << s->ev.position_rmse_m * 1e3 << " mm (path " << s->ev.path_length_m
             << " m), rotation RMSE " << s->ev.rotation_rmse_deg << " deg (yaw from rotations "
-            << s->ev_rot.rotation_rmse_deg << "), tilt "
-            << s->ev.gravity_rmse_deg << " deg (sigma " << s->result.uncertainty.tilt_sigma_rad * kRadToDeg
-            << ")\n";
+            << s->ev_rot.rotation_rmse_deg << "), tilt " << s->ev.gravity_rmse_deg << " deg (sigma "
+            << s->result.uncertainty.tilt_sigma_rad * kRadToDeg << ")\n";
   return *(cache[key] = std::move(s));
 }
-
 
 // The checks every IMU-aided default solve must pass.
 void CheckCommon(const Solved& s) {
@@ -122,8 +121,8 @@ void CheckCommon(const Solved& s) {
   ASSERT_TRUE(s.ev.td_error_s.has_value());
   EXPECT_GT(s.result.uncertainty.td_sigma_s, 0.0);
   if (s.ev.scale_error.has_value()) {
-    std::cerr << "  scale error " << *s.ev.scale_error << " (sigma " << s.result.uncertainty.scale_sigma_rel
-              << ")\n";
+    std::cerr << "  scale error " << *s.ev.scale_error << " (sigma "
+              << s.result.uncertainty.scale_sigma_rel << ")\n";
     EXPECT_GT(s.result.uncertainty.scale_sigma_rel, 0.0);
     EXPECT_LE(std::abs(*s.ev.scale_error), kZ999 * s.result.uncertainty.scale_sigma_rel);
   }
@@ -132,8 +131,8 @@ void CheckCommon(const Solved& s) {
   for (int i = 0; i < 7; ++i) {
     const double sd = std::sqrt(s.result.uncertainty.td_bias_cov(i, i));
     EXPECT_GT(sd, 0.0) << kNames[i];
-    std::cerr << "  " << kNames[i] << " error " << e[i] << " (sigma " << sd << ", "
-              << e[i] / sd << " sigma)\n";
+    std::cerr << "  " << kNames[i] << " error " << e[i] << " (sigma " << sd << ", " << e[i] / sd
+              << " sigma)\n";
   }
   const double nees = TdBiasNees(s.result, s.params);
   std::cerr << "  NEES [td, b_a, b_g] " << nees << " (7 dof, 99.9 % quantile " << kChi2Dof7Q999
@@ -169,21 +168,28 @@ TEST(ScenarioSolve, CraneLongKeyframed) {
   EXPECT_LE(s.ev_rot.rotation_rmse_deg, 0.02);
 }
 
-// crane_repeat at its 2000 frames (issue 17): crane_long's arc at crane
-// dynamics (the 500-frame move up and back, four legs, rest to rest), where
-// the 0.15 %-of-path target applies again (it does not to crane_long
-// stretched over 2000 frames, whose accelerations are 1/16 of these).
-// Keyframed like every long shot; the full solve's targets.
-TEST(ScenarioSolve, CraneRepeat2000) {
-  const Solved& s = SolveScenario("crane_repeat", 2000, "");
-  std::cerr << "crane_repeat 2000: keyframe stride " << s.result.keyframe_stride << ", "
+// crane_repeat (issue 17): crane_long's arc at crane dynamics (the 500-frame
+// move up and back, rest to rest), where the 0.15 %-of-path target applies
+// again (it does not to crane_long stretched over 2000 frames, whose
+// accelerations are 1/16 of these). At 1000 frames here (one leg up, one back
+// down: 49 m; 59 s to solve), at its 2000 frames in tests/slow. Keyframed
+// like every long shot; the full solve's targets. The take ends where it
+// started, so the scale is reported on the farthest frame: on the last one
+// (the former rule) the scale sigma was 43 % at 2000 frames and the verdict
+// "degraded" for a scale error of 6e-5.
+TEST(ScenarioSolve, CraneRepeatUpAndBack) {
+  const Solved& s = SolveScenario("crane_repeat", 1000, "");
+  std::cerr << "crane_repeat 1000: keyframe stride " << s.result.keyframe_stride << ", "
             << s.result.keyframes << " keyframes, position RMSE " << s.ev.position_rmse_m * 1e3
             << " mm = " << 100.0 * s.ev.position_rmse_m / s.ev.path_length_m << " % of "
-            << s.ev.path_length_m << " m\n";
+            << s.ev.path_length_m << " m, scale sigma "
+            << 100 * s.result.uncertainty.scale_sigma_rel << " %, verdict "
+            << VerdictName(s.result.verdict.level) << "\n";
   EXPECT_GT(s.result.keyframe_stride, 1);
-  EXPECT_GT(s.ev.path_length_m, 80.0);  // four legs of ~22 m
+  EXPECT_GT(s.ev.path_length_m, 40.0);  // two legs of ~22 m
   CheckCommon(s);
   EXPECT_LE(s.ev.position_rmse_m, 0.0015 * s.ev.path_length_m);
+  EXPECT_EQ(s.result.verdict.level, VerdictLevel::kGood) << s.result.verdict.reasons.size();
 }
 
 // Vision only on the keyframed path: no inertial prediction between the
@@ -295,9 +301,10 @@ TEST_P(ImuNoiseMismatch, HandheldStaysWithinTargets) {
   const TrajectoryScore rig = AlignAndScore(tr.estimate, tr.truth, AlignMode::kRigidFromRotations);
   std::cerr << "IMU noise x" << k << ": position RMSE " << ev->position_rmse_m * 1e3
             << " mm, rotation RMSE " << ev->rotation_rmse_deg << " deg (tilt "
-            << ev->gravity_rmse_deg << ", sigma " << r->uncertainty.tilt_sigma_rad * kRadToDeg << "; shape "
-            << rig.rotation_rmse_deg << "), td error " << ev->td_error_s.value_or(0) * 1e3
-            << " ms (sigma " << r->uncertainty.td_sigma_s * 1e3 << "), RMS " << r->rms_px << " px\n";
+            << ev->gravity_rmse_deg << ", sigma " << r->uncertainty.tilt_sigma_rad * kRadToDeg
+            << "; shape " << rig.rotation_rmse_deg << "), td error "
+            << ev->td_error_s.value_or(0) * 1e3 << " ms (sigma " << r->uncertainty.td_sigma_s * 1e3
+            << "), RMS " << r->rms_px << " px\n";
   EXPECT_EQ(ev->matched_frames, int(s.input.frames.size()));
   EXPECT_LE(ev->position_rmse_m, 2e-3);
   EXPECT_NEAR(r->rms_px, so.tracks.noise_px, 0.15 * so.tracks.noise_px);
