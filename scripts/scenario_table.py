@@ -20,7 +20,7 @@ Targets (issue 5, section 4; generator default noise):
     time-offset errors within 3 reported sigmas, accel/gyro turn-on bias errors within
     3 reported sigmas (report.json biases.*_first vs truth/params.json imu.*.bias_initial);
   position RMSE <= 2 mm (handheld, focus_pull), <= 5 mm (nodal_pan), <= 0.15% of the
-    distance travelled (dolly, crane_long); time offset within 0.5 ms (handheld);
+    distance travelled (dolly, crane_repeat; not crane_long, issue 17); time offset within 0.5 ms (handheld);
   low_texture default: rotation (after the best constant rotation, as above) <= 0.05 deg
     and position <= 1 cm on every frame of the sparse stretch (frames whose tracks.csv count is below a tenth of the busiest
     frame's);
@@ -51,8 +51,12 @@ import time
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DEFAULT_FLAGS = ["default", "--no-imu", "--no-pupil-shift", "--fixed-focus"]
-LONG_SCENARIOS = {"crane_long"}  # skipped unless named in --scenarios
-PATH_RELATIVE = {"dolly", "crane_long"}  # position as % of distance travelled
+LONG_SCENARIOS = {"crane_long", "crane_repeat"}  # skipped unless named in --scenarios
+PATH_RELATIVE = {"dolly", "crane_long", "crane_repeat"}  # position as % of distance travelled
+# The 0.15 %-of-path target: not crane_long, whose path is stretched over its
+# 2000 frames (1/16 of a 500-frame move's accelerations; issue 17 restates its
+# target as scale and position errors within 3 reported sigmas).
+PATH_TARGET = {"dolly", "crane_repeat"}
 POSITION_TARGET_M = {"handheld": 0.002, "focus_pull": 0.002, "nodal_pan": 0.005}
 PATH_TARGET_FRACTION = 0.0015
 ROTATION_TARGET_DEG = 0.02
@@ -296,7 +300,7 @@ def targets(row, default_row):
         if scen in POSITION_TARGET_M:
             t = POSITION_TARGET_M[scen]
             items.append("pos <= %g mm: %s" % (t * 1e3, check(pos is not None and pos <= t)))
-        elif scen in PATH_RELATIVE:
+        elif scen in PATH_TARGET:
             path = ev.get("path_length_m")
             ok = pos is not None and path and pos <= PATH_TARGET_FRACTION * path
             items.append("pos <= %.2f%% of path: %s" % (PATH_TARGET_FRACTION * 100, check(ok)))
@@ -524,7 +528,7 @@ def main():
                  "the best constant rotation); rotation, position (yaw + translation "
                  "aligned; similarity for --no-imu), gravity RMSE, scale error and td error "
                  "from `pupiltrack eval` (docs/eval.md); position as % of the distance "
-                 "travelled for dolly and crane_long; solve wall time and peak RSS of the "
+                 "travelled for dolly, crane_long and crane_repeat; solve wall time and peak RSS of the "
                  "solve process measured by this script. Target: issue 5 section 4 for that "
                  "row, its rotation target as issue 17 settled it (rotation shape <= 0.02 "
                  "deg, tilt within 3 reported sigmas; the rot RMSE column is information; "
