@@ -127,10 +127,14 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
         GyroBiasCandidates(input, options, rays, win0, chain0, report, &rel);
     bool have = false;
     double best_score = std::numeric_limits<double>::infinity();
-    // One attempt's plausibility and report line; kept if plausible or the
-    // least implausible so far. Returns whether it is plausible.
+    // One attempt's plausibility and report line. Kept if plausible or the
+    // least implausible so far; with only_if_closer (the restart from a
+    // plausible but rough start), only if plausible and closer to the tracks
+    // than the kept one (the line then ends "; kept" / "; not kept").
+    // Returns whether it is plausible.
     auto consider = [&](const std::string& label, const Vec3& b_g, InitSolution&& s,
-                        const GyroChain& gc, const std::string& source) {
+                        const GyroChain& gc, const std::string& source,
+                        bool only_if_closer = false) {
       std::string why;
       double score = 0;
       const bool ok = PlausibleAlignment(s.rep, s.ba, sigma, &why, &score);
@@ -138,8 +142,12 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
       line << label << " b_g (" << b_g.transpose() << ") rad/s: |g| " << s.rep.gravity_norm
            << " m/s^2, |b_a| " << s.ba.norm() << " m/s^2, ray sigma " << s.rep.vision_sigma_px
            << " / " << s.rep.joint_sigma_px << " px: " << (ok ? "plausible" : why);
+      const bool keep = only_if_closer
+                            ? ok && KeptRaySigmaPx(s.rep) < KeptRaySigmaPx(sol.rep)
+                            : ok || score < best_score;
+      if (only_if_closer) line << (keep ? "; kept" : "; not kept");
       report->attempts.push_back(line.str());
-      if (ok || score < best_score) {
+      if (keep) {
         best_score = score;
         sol = std::move(s);
         sol.rep.plausible = ok;
@@ -201,26 +209,11 @@ Status InitializeStates(const SolverInput& input, const SolveOptions& options, S
         const std::string source = (vis ? "vision" : report->gyro_bias_source) +
                                    std::string(", rotations from the vision-only structure");
         if (rough) {
-          // Kept only if plausible and closer to the tracks.
-          std::string why_r;
-          double score_r = 0;
-          const bool ok = PlausibleAlignment(s.rep, s.ba, sigma, &why_r, &score_r);
-          std::ostringstream line;
-          line << "vision-structure rotations (the kept start's ray sigma "
-               << KeptRaySigmaPx(sol.rep) << " px is above " << options.init.restart_above_sigmas
-               << " track sigmas), b_g (" << b_g.transpose() << ") rad/s: |g| "
-               << s.rep.gravity_norm << " m/s^2, |b_a| " << s.ba.norm() << " m/s^2, ray sigma "
-               << s.rep.vision_sigma_px << " / " << s.rep.joint_sigma_px
-               << " px: " << (ok ? "plausible" : why_r);
-          const bool better = ok && KeptRaySigmaPx(s.rep) < KeptRaySigmaPx(sol.rep);
-          line << (better ? "; kept" : "; not kept");
-          report->attempts.push_back(line.str());
-          if (better) {
-            sol = std::move(s);
-            sol.rep.plausible = true;
-            report->gyro_bias_source = source;
-            chain = gc;
-          }
+          std::ostringstream label;
+          label << "vision-structure rotations (the kept start's ray sigma "
+                << KeptRaySigmaPx(sol.rep) << " px is above " << options.init.restart_above_sigmas
+                << " track sigmas),";
+          consider(label.str(), b_g, std::move(s), gc, source, /*only_if_closer=*/true);
         } else if (consider("vision-structure rotations,", b_g, std::move(s), gc, source)) {
           sol.rep.warnings.push_back(
               "init: no gyro-bias candidate gave a plausible inertial alignment from the gyro's "
