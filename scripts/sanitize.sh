@@ -11,8 +11,9 @@
 #            (fuzz/<reader>_replay; builds only their targets and pupiltrack)
 #   --replay the fuzz corpus replays only (fuzz/<reader>_replay: every reader of
 #            a shot folder on every corpus file, ~2,300 inputs); builds only
-#            the readers' libraries and the harnesses, no solver: the part CI
-#            runs (.ci/run, the README's test command)
+#            the readers' libraries and the harnesses, no solver, in
+#            build-asan-replay/ at -O1 -g1: the part CI runs (.ci/run, the
+#            README's test command)
 # Figures of the last runs: README.md, "Fuzzing and sanitizers".
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -29,11 +30,20 @@ while [ $# -gt 0 ]; do
 done
 B=build-asan
 flags="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
+if [ $fast = 2 ]; then
+  # The replay's own build: -O1 with line tables only (stack traces keep
+  # file:line) and asserts on: 2.1 min from empty at -j2 idle, for CI's share.
+  B=build-asan-replay
+fi
+# The build type's own flags: RelWithDebInfo's (-O2 -g -DNDEBUG) for the
+# suite; -O1 -g1 for the replay (asserts on).
+bt_flags=()
+[ $fast = 2 ] && bt_flags=(-DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1")
 # Each test's ctest TIMEOUT (the Release suite's is 600 s; under the
 # sanitizers the solver's tests run ~5-10x slower). TIMEOUT=S overrides.
 timeout=${TIMEOUT:-7200}
 if [ ! -f $B/CMakeCache.txt ]; then
-  cmake -S . -B $B -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS="$flags" \
+  cmake -S . -B $B -DCMAKE_BUILD_TYPE=RelWithDebInfo "${bt_flags[@]}" -DCMAKE_CXX_FLAGS="$flags" \
         -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" -DPUPILTRACK_FUZZ_REPLAY=ON \
         -DPT_TEST_TIMEOUT="$timeout" >/dev/null
 else
