@@ -164,11 +164,11 @@ TEST(Scenario, CraneLongDefaultsTo2000FramesAndHasHundredsOfTracks) {
 // crane_repeat (issue 17): crane_long's scene and arc, but the 500-frame move
 // up and back, rest to rest, however long the take. At 1000 frames (one leg
 // up, one down): the top reached at the end of the first leg, the start
-// position again at the end of the second (the roll's sway is the only part
-// that is not periodic: < 2 mm at the pupil), at rest at each turn, and peak
+// position again at the end of the second (within 1 cm: the roll's sway is
+// the only part that is not periodic), at rest at each turn, and peak
 // accelerations those of a 500-frame move: >= 3x crane_long stretched over
-// the same 1000 frames (whose accelerations fall with the square of the
-// length; at the same length both peaks would be within a factor ~1.5).
+// the same 1000 frames, whose accelerations fall with the square of the
+// length (measured: 0.35 against 0.089 m/s^2, seed 21).
 TEST(Scenario, CraneRepeatGoesUpAndBackAtCraneDynamics) {
   const ScenarioInfo* info = FindScenario("crane_repeat");
   ASSERT_NE(info, nullptr);
