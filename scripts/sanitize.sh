@@ -17,12 +17,12 @@
 # Figures of the last runs: README.md, "Fuzzing and sanitizers".
 set -euo pipefail
 cd "$(dirname "$0")/.."
-fast=0
+mode=full
 ctest_args=()
 while [ $# -gt 0 ]; do
   case "$1" in
-    --fast) fast=1 ;;
-    --replay) fast=2 ;;
+    --fast) mode=fast ;;
+    --replay) mode=replay ;;
     --) shift; ctest_args=("$@"); break ;;
     *) echo "usage: scripts/sanitize.sh [--fast | --replay] [-- CTEST_ARGS...]" >&2; exit 2 ;;
   esac
@@ -30,7 +30,7 @@ while [ $# -gt 0 ]; do
 done
 B=build-asan
 flags="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
-if [ $fast = 2 ]; then
+if [ $mode = replay ]; then
   # The replay's own build: -O1 with line tables only (stack traces keep
   # file:line) and asserts on: 2.1 min from empty at -j2 idle, for CI's share.
   B=build-asan-replay
@@ -38,7 +38,7 @@ fi
 # The build type's own flags: RelWithDebInfo's (-O2 -g -DNDEBUG) for the
 # suite; -O1 -g1 for the replay (asserts on).
 bt_flags=()
-[ $fast = 2 ] && bt_flags=(-DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1")
+[ $mode = replay ] && bt_flags=(-DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1")
 # Each test's ctest TIMEOUT (the Release suite's is 600 s; under the
 # sanitizers the solver's tests run ~5-10x slower). TIMEOUT=S overrides.
 timeout=${TIMEOUT:-7200}
@@ -50,7 +50,7 @@ else
   cmake -S . -B $B -DPT_TEST_TIMEOUT="$timeout" >/dev/null
 fi
 jobs=${JOBS:-2}
-if [ $fast = 1 ]; then
+if [ $mode = fast ]; then
   targets=(pupiltrack)
   for t in tests/core/*_test.cc tests/imu/*_test.cc tests/lensmodel/*_test.cc \
            tests/exports/*_test.cc tests/cli/*_test.cc; do
@@ -61,7 +61,7 @@ if [ $fast = 1 ]; then
   for c in fuzz/corpus/*/; do targets+=("fuzz_replay_$(basename "$c")"); done
   cmake --build $B -j"$jobs" --target "${targets[@]}"
   regex='^(core|imu|lensmodel|exports|cli|fuzz)/'
-elif [ $fast = 2 ]; then
+elif [ $mode = replay ]; then
   cmake --build $B -j"$jobs" --target fuzz_replay_all
   regex='^fuzz/'
 else
@@ -78,6 +78,5 @@ set +e
 ctest --test-dir $B -R "$regex" -j"$jobs" --output-on-failure "${ctest_args[@]}"
 rc=$?
 set -e
-mode=full; [ $fast = 1 ] && mode=fast; [ $fast = 2 ] && mode=replay
 echo "sanitize.sh: ctest exit $rc, $(( $(date +%s) - start )) s ($mode suite)"
 exit $rc
