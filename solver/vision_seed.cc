@@ -67,6 +67,11 @@ std::vector<Mat3> ChainWahba(const SolverInput& in, const Rays& rays,
 
 namespace {
 
+// Angle between two vectors (rad), robust near 0 and pi.
+double AngleBetween(const Vec3& a, const Vec3& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
 // Ray residual against a world point (seed bundle adjustment and resection).
 // Frame rotation R = R0 Exp(phi) (world from body), position p, body ray
 // (d_B, o_B), point P (world):
@@ -242,6 +247,17 @@ bool VisionSeed::Triangulate(int j, double min_angle_rad) {
   // The seed's conditioning (solver/triangulate.h).
   if (!TriangulateMidpoint(o, d, MidpointConditioning{1e-10, 1.0}, &P)) return false;
   if (!InFrontOfRays(o, d, P)) return false;
+  // The parallax at the point itself: the widest angle P subtends between
+  // the ray origins (the angle between the observed directions above is not
+  // it: two rays 0.1 deg apart that miss each other meet far away, and such
+  // a point, 1000x the median depth on crane_long, dragged the linear
+  // resection of the next frame by 2000 baselines).
+  double subtended = 0;
+  for (size_t a = 0; a < o.size(); ++a) {
+    subtended = std::max(subtended, AngleBetween(P - o[a], P - o.front()));
+    subtended = std::max(subtended, AngleBetween(P - o[a], P - o.back()));
+  }
+  if (subtended < min_angle_rad) return false;
   P_[j] = P;
   has_P_[j] = true;
   return true;
@@ -253,27 +269,82 @@ void VisionSeed::TriangulateNew(double min_angle_rad) {
   }
 }
 
-// Resection of frame k against the triangulated points: rotation from the
-// chain relative to the nearest added frame `ref` (already in R_[k]), the
-// position linear given it (c = argmin sum |(I - d d^T)(P - c - R o_B)|^2),
-// then pose refinement (SeedRayCost, points fixed, Huber).
+// Resection of frame k against the triangulated points. The rotation starts
+// from the chain relative to the nearest added frame `ref` (already in
+// R_[k]); the position from two starts, the cheaper (robust ray cost) kept:
+//   - the reference frame's position;
+//   - the position by iteratively reweighted least squares on the angles,
+//     c = argmin sum w_i |(I - d_i d_i^T)(P_i - c - R o_i)|^2,
+//     w_i = h_i / |P_i - c_prev|^2 (the perpendicular distance over the
+//     depth is the angle; h_i the Huber weight of that angle at 3 sigma),
+//     three rounds from the reference's position, the rotation re-fitted to
+//     the directions to the points (Wahba) after each;
+//   (the plain linear position, unweighted, let one far point 1000x the
+//   median depth carry a 0.45 deg rotation error into a 2000-baseline jump on
+//   crane_long at 2000 frames, and the refinement below into a 32 deg one).
+// Then pose refinement (SeedRayCost, points fixed, Huber at 3 sigma). The
+// resection fails (false, pose unspecified) unless at least half of the
+// frame's known points, and at least 6, fit within 5 sigmas after it.
 bool VisionSeed::Resect(int k, int ref) {
-  (void)ref;
-  Mat3 A = Mat3::Zero();
-  Vec3 b = Vec3::Zero();
   std::vector<int> obs;
   for (int i : obs_of_frame_[k]) {
-    const int j = in_.observations[i].landmark_index;
-    if (!has_P_[j]) continue;
-    obs.push_back(i);
-    const Vec3 d = R_[k] * rays_.d_B[i];
-    const Mat3 Q = Mat3::Identity() - d * d.transpose();
-    A += Q;
-    b += Q * (P_[j] - R_[k] * rays_.o_B[i]);
+    if (has_P_[in_.observations[i].landmark_index]) obs.push_back(i);
   }
-  if (obs.size() < 4) return false;
-  const Vec3 c = A.ldlt().solve(b);
-  if (c.allFinite()) p_[k] = c;
+  if (obs.size() < 6) return false;
+  const double huber = 3.0;
+  // Robust cost (Huber at 3 sigma) and the inlier count of a pose.
+  auto robust_cost = [&](const Mat3& R, const Vec3& c, int* inliers) {
+    double cost = 0;
+    int n_in = 0;
+    for (int i : obs) {
+      const int j = in_.observations[i].landmark_index;
+      double r[3];
+      if (!PointRayResidual<double>(R, c.data(), rays_.d_B[i], rays_.o_B[i], P_[j].data(),
+                                    Weight(i), r)) {
+        cost += 1e30;
+        continue;
+      }
+      const double e = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+      cost += e <= huber ? 0.5 * e * e : huber * (e - 0.5 * huber);
+      n_in += e <= 5.0 ? 1 : 0;
+    }
+    if (inliers) *inliers = n_in;
+    return cost;
+  };
+  Mat3 R_w = R_[k];
+  Vec3 c = p_[ref];
+  for (int round = 0; round < 3; ++round) {
+    Mat3 A = Mat3::Zero();
+    Vec3 b = Vec3::Zero();
+    for (int i : obs) {
+      const int j = in_.observations[i].landmark_index;
+      const Vec3 d = R_w * rays_.d_B[i];
+      const Vec3 m = P_[j] - c - R_w * rays_.o_B[i];
+      const double depth2 = std::max(m.squaredNorm(), 1e-24);
+      const double ang = (m - m.dot(d) * d).norm() / std::sqrt(depth2);
+      const double e = ang * Weight(i);
+      const double h = e <= huber ? 1.0 : huber / e;
+      const Mat3 Q = (Mat3::Identity() - d * d.transpose()) * (h / depth2);
+      A += Q;
+      b += Q * (P_[j] - R_w * rays_.o_B[i]);
+    }
+    const Vec3 c_new = A.ldlt().solve(b);
+    if (!c_new.allFinite()) break;
+    c = c_new;
+    std::vector<Vec3> u, db;
+    for (int i : obs) {
+      const int j = in_.observations[i].landmark_index;
+      u.push_back((P_[j] - c - R_w * rays_.o_B[i]).normalized());
+      db.push_back(rays_.d_B[i]);
+    }
+    R_w = WahbaRotation(u, db);
+  }
+  if (robust_cost(R_w, c, nullptr) < robust_cost(R_[k], p_[ref], nullptr)) {
+    R_[k] = R_w;
+    p_[k] = c;
+  } else {
+    p_[k] = p_[ref];
+  }
   Vec3 phi = Vec3::Zero();
   ceres::Problem::Options popt;
   popt.loss_function_ownership = ceres::TAKE_OWNERSHIP;
@@ -282,7 +353,7 @@ bool VisionSeed::Resect(int k, int ref) {
     const int j = in_.observations[i].landmark_index;
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<SeedRayCost, 3, 3, 3, 3>(
                                  new SeedRayCost{R_[k], rays_.d_B[i], rays_.o_B[i], Weight(i)}),
-                             new ceres::HuberLoss(3.0), phi.data(), p_[k].data(), P_[j].data());
+                             new ceres::HuberLoss(huber), phi.data(), p_[k].data(), P_[j].data());
     problem.SetParameterBlockConstant(P_[j].data());
   }
   ceres::Solver::Options so;
@@ -294,7 +365,10 @@ bool VisionSeed::Resect(int k, int ref) {
   ceres::Solve(so, &problem, &summary);
   LogCeresSummary("init: seed resection", summary);
   R_[k] = R_[k] * SO3d::exp(phi).matrix();
-  return summary.IsSolutionUsable();
+  if (!summary.IsSolutionUsable() || !p_[k].allFinite()) return false;
+  int inliers = 0;
+  robust_cost(R_[k], p_[k], &inliers);
+  return inliers >= 6 && 2 * inliers >= int(obs.size());
 }
 
 // Bundle adjustment over the added frames and triangulated points
@@ -367,18 +441,30 @@ bool VisionSeed::Run(const std::vector<Mat3>& chain, std::vector<Mat3>* R, std::
   const double min_angle = std::max(10.0 * sigma_ / f_px_, 0.1 * M_PI / 180.0);
   TriangulateNew(min_angle);
   Adjust(pr.a, 20);
-  int n_added = 2, since_ba = 0;
+  int n_added = 2, since_ba = 0, rejected = 0;
+  // Frames whose resection failed wait for the model to grow (cleared at
+  // each adjustment); those still failing when nothing else can be added
+  // are left unreached.
+  std::vector<bool> failed(nf_, false);
   for (;;) {
     int k_best = -1, n_best = 0;
     for (int k = 0; k < nf_; ++k) {
-      if (added_[k]) continue;
+      if (added_[k] || failed[k]) continue;
       const int n = CountKnown(k);
       if (n > n_best) {
         n_best = n;
         k_best = k;
       }
     }
-    if (k_best < 0 || n_best < 6) break;
+    if (k_best < 0 || n_best < 6) {
+      if (since_ba == 0) break;
+      // Frames were added since the last adjustment: adjust, and give the
+      // failed frames another try against the adjusted model.
+      Adjust(pr.a, 10);
+      since_ba = 0;
+      std::fill(failed.begin(), failed.end(), false);
+      continue;
+    }
     int ref = -1;
     for (int d = 1; d < nf_ && ref < 0; ++d) {
       if (k_best - d >= 0 && added_[k_best - d])
@@ -388,7 +474,11 @@ bool VisionSeed::Run(const std::vector<Mat3>& chain, std::vector<Mat3>* R, std::
     }
     R_[k_best] = R_[ref] * chain[ref].transpose() * chain[k_best];
     p_[k_best] = p_[ref];
-    Resect(k_best, ref);
+    if (!Resect(k_best, ref)) {
+      failed[k_best] = true;
+      ++rejected;
+      continue;
+    }
     added_[k_best] = true;
     ++n_added;
     ++since_ba;
@@ -396,6 +486,7 @@ bool VisionSeed::Run(const std::vector<Mat3>& chain, std::vector<Mat3>* R, std::
     if (since_ba >= std::max(1, n_added / 5)) {
       Adjust(pr.a, 10);
       since_ba = 0;
+      std::fill(failed.begin(), failed.end(), false);
     }
   }
   Adjust(pr.a, 30);
@@ -442,7 +533,8 @@ bool VisionSeed::Run(const std::vector<Mat3>& chain, std::vector<Mat3>* R, std::
   *why = "pair " + std::to_string(in_.frames[pr.a].frame) + "-" +
          std::to_string(in_.frames[pr.b].frame) + " (" + std::to_string(pr.n) + " tracks, " +
          std::to_string(pr.parallax * 180.0 / M_PI) + " deg), " + std::to_string(n_added) +
-         " frames resected, " + std::to_string(unreached) + " not reached";
+         " frames resected, " + std::to_string(unreached) + " not reached (" +
+         std::to_string(rejected) + " resection(s) rejected)";
   return true;
 }
 
