@@ -77,7 +77,9 @@ void Setup(CLI::App& app) {
   cmd->add_option("-o,--output", args->out, "output folder (created if needed)")->required();
   cmd->add_flag("--no-imu", args->no_imu,
                 "no inertial residuals, vision-only bundle adjustment (kdi.bin is not read; "
-                "rotations seeded from the tracks); output is not gravity-aligned nor metric");
+                "rotations seeded from the tracks); output is not gravity-aligned nor metric; "
+                "a shot whose parts share no tracks is solved part by part, never joined: "
+                "camera.csv holds the largest, the others are written to OUT/segments/");
   cmd->add_flag("--no-imu-noise-estimation", args->no_imu_noise_estimation,
                 "keep the assumed IMU noise densities (MEMS class) instead of estimating "
                 "accelerometer and gyro variance factors from the inertial residuals "
@@ -201,6 +203,9 @@ void Setup(CLI::App& app) {
     if (!run->exports.empty()) std::cout << ", " << pt::ExportFileList(run->exports);
     if (tracked) std::cout << ", tracks.csv";
     if (run->second_pass) std::cout << ", tracks_second_pass.csv, first_pass/";
+    for (const auto& seg : r.segments) {
+      if (seg.segment.label != r.segment) std::cout << ", segments/" << seg.segment.label << "/";
+    }
     std::cout << std::endl;
     const int code = pt::VerdictExitCode(v.level);
     if (code != 0) std::exit(code);

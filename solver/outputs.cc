@@ -130,6 +130,29 @@ Status WriteReportJson(const std::string& path, const SolverInput& in, const Sol
          "bin_edges_px[i] <= |r| < bin_edges_px[i + 1], the last bin closed"}};
   }
   j["landmarks"] = res.landmarks;
+  if (!res.segments.empty()) {
+    nlohmann::json segs = nlohmann::json::array();
+    for (const SegmentSolve& seg : res.segments) {
+      const SolveResult& r = *seg.result;
+      const bool here = seg.segment.label == res.segment;
+      segs.push_back({{"label", seg.segment.label},
+                      {"first_frame", seg.input.frames.front().frame},
+                      {"last_frame", seg.input.frames.back().frame},
+                      {"frames", seg.input.frames.size()},
+                      {"frames_solved", r.verdict.frames_solved},
+                      {"verdict", VerdictName(r.verdict.level)},
+                      {"rms_px", Num(r.rms_px)},
+                      {"folder", here ? std::string(".") : "segments/" + seg.segment.label},
+                      {"this_solve", here}});
+    }
+    j["segments"] = {
+        {"list", segs},
+        {"note",
+         "--no-imu: no tracks link the shot whole, so vision alone cannot put its parts in one "
+         "frame; each segment is solved on its own, up to its own similarity (origin, rotation, "
+         "scale), and they are never joined. camera.csv holds the segment with this_solve; the "
+         "others are full solves in their folders (docs/solver.md \"Segments\")"}};
+  }
   j["keyframes"] = {
       {"stride", res.keyframe_stride},
       {"count", res.keyframe_stride > 1 ? res.keyframes : int(in.frames.size())},
@@ -361,7 +384,17 @@ Status WriteSolveOutputsTo(OutputSet* set, const SolverInput& in, const SolveRes
   if (!s.ok()) return s;
   s = WritePointsCsv(set->TempPath(prefix + "points.csv"), in, res);
   if (!s.ok()) return s;
-  return WriteReportJson(set->TempPath(prefix + "report.json"), in, res, opt);
+  s = WriteReportJson(set->TempPath(prefix + "report.json"), in, res, opt);
+  if (!s.ok()) return s;
+  // The other segments of a vision-only shot solved in segments
+  // (solver/segments.h), each its own solve.
+  for (const SegmentSolve& seg : res.segments) {
+    if (seg.segment.label == res.segment || !seg.result) continue;
+    s = WriteSolveOutputsTo(set, seg.input, *seg.result, opt,
+                            prefix + "segments/" + seg.segment.label + "/");
+    if (!s.ok()) return s;
+  }
+  return Status::Ok();
 }
 
 Status WriteSolveOutputs(const std::string& out_dir, const SolverInput& in, const SolveResult& res,

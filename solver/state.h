@@ -12,6 +12,7 @@
 
 #include "lie/se3.h"
 #include "solver/covariance.h"
+#include "solver/segments.h"
 #include "solver/shot_input.h"
 #include "solver/verdict.h"
 
@@ -120,6 +121,11 @@ struct SolveResult {
   // Good / degraded / failed with the reasons (solver/verdict.h), assessed
   // by SolveLoaded on the final result with the default VerdictOptions.
   SolveVerdict verdict;
+  // A vision-only shot solved in segments (solver/segments.h): every
+  // segment's own solve in frame order, this result being the one of
+  // `segment` (its label); empty when the shot was solved whole.
+  std::vector<SegmentSolve> segments;
+  std::string segment;
 };
 
 // Camera pose of frame k: T_W_C = T_W_B(k) T_B_C(k).

@@ -11,7 +11,8 @@
 // - crane_long (the same arc stretched over 2000 frames: 1/16 of the
 //   500-frame take's accelerations, so a weak scale): the target as issue 17
 //   restates it, the scale error within 3.29 reported sigmas (the sigma is
-//   honest, whatever its size), and the tilt within 3.29 sigmas.
+//   honest, whatever its size), and the tilt within 3.29 sigmas; and with
+//   --no-imu, solved whole.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -70,6 +71,37 @@ TEST(Crane, RepeatAt2000FramesMeetsThePathTarget) {
 TEST(Crane, LongAt2000FramesHasHonestScaleSigma) {
   const SolvedSynth s = SolveCrane("crane_long");
   CheckScaleAndTilt(s);
+}
+
+// --no-imu at 2000 frames (issue 17: "crane_long 2000 frames --no-imu solves
+// whole"; keyframed, stride 12). Before the vision seed's robust resection
+// (solver/vision_seed.cc Resect) 871 of 2000 frames were solved and the
+// verdict was failed. Now every frame, one solve (no segments), verdict
+// good; scored with the similarity alignment: rotations within 3 a (a = the
+// track noise over f, one observation's angle) and positions within the
+// 0.15 %-of-path target.
+TEST(Crane, LongAt2000FramesNoImuSolvesWhole) {
+  synth::SynthOptions so;
+  so.scenario = "crane_long";
+  so.seed = 1;
+  so.frames = 2000;
+  SolveOptions opt;
+  opt.num_threads = 2;
+  opt.use_imu = false;
+  const std::string dir = std::string(PT_BINARY_DIR) + "/test_scratch/slow_crane_long";
+  SynthSolveOptions sso;
+  sso.eval.mode = eval::EvalMode::kVisionOnly;
+  const SolvedSynth s = SolveSynth(so, opt, dir + "/shot", dir + "/solve_no_imu", sso);
+  const double a = so.tracks.noise_px / s.input.cameras[0].f_px();
+  std::cerr << "crane_long 2000 --no-imu: position RMSE " << s.ev.position_rmse_m * 1e3
+            << " mm of " << s.ev.path_length_m << " m; rotation RMSE " << s.ev.rotation_rmse_deg
+            << " deg (3 a = " << 3 * a * kRadToDeg << "); verdict "
+            << VerdictName(s.result.verdict.level) << "\n";
+  EXPECT_TRUE(s.result.segments.empty());
+  EXPECT_EQ(s.ev.matched_frames, int(s.input.frames.size()));
+  EXPECT_EQ(s.result.verdict.level, VerdictLevel::kGood);
+  EXPECT_LE(s.ev.rotation_rmse_deg, 3 * a * kRadToDeg);
+  EXPECT_LE(s.ev.position_rmse_m, 0.0015 * s.ev.path_length_m);
 }
 
 }  // namespace
