@@ -449,8 +449,8 @@ void BundleAdjuster::Covariance(BaOutcome* out_ptr) {
     wanted.push_back(s->T_W_B[first].data());
   }
   if (has_last) wanted.push_back(s->T_W_B[last].data());
-  // The IMU noise estimate needs the covariance of every non-landmark block
-  // (a dense nc x nc solve; up to kMaxVceUnknowns).
+  // The IMU noise estimate needs the covariance of every inertial block's
+  // unknowns (the selected inverse; up to kMaxVceUnknowns).
   int nc_all = 0;
   for (double* b : others) nc_all += problem_.ParameterBlockTangentSize(b);
   const bool vce_here = want_vce && nc_all <= kMaxVceUnknowns;
@@ -458,20 +458,23 @@ void BundleAdjuster::Covariance(BaOutcome* out_ptr) {
     warnings_->push_back("IMU noise estimation skipped: " + std::to_string(nc_all) +
                          " unknowns (more than " + std::to_string(kMaxVceUnknowns) + ")");
   }
-  if (vce_here) wanted.assign(others.begin(), others.end());
   MarginalCovarianceOptions mco;
   mco.num_threads = std::max(1, opt_.num_threads);
+  mco.selected_inverse = vce_here;
   const MarginalCovarianceResult mc =
       ComputeMarginalCovariance(&problem_, others, point_blocks, wanted, mco);
   const bool any_undetermined =
       std::find(mc.undetermined.begin(), mc.undetermined.end(), true) != mc.undetermined.end();
-  if (vce_here && mc.ok && any_undetermined) {
+  // (Undetermined: a direction in the null space of S, rank_deficiency > 0.)
+  if (vce_here && mc.ok && (any_undetermined || mc.rank_deficiency > 0)) {
     warnings_->push_back(
         "IMU noise estimation skipped: the information has undetermined "
         "directions");
   } else if (vce_here && mc.ok) {
     try {
-      *vce = AccumulateVarianceComponents(&problem_, others, mc.offset, mc.cov, vce_blocks_);
+      *vce = AccumulateVarianceComponents(
+          &problem_, others, mc.offset, [&mc](int a, int b) { return mc.InverseAt(a, b); },
+          vce_blocks_);
     } catch (const std::exception& e) {
       warnings_->push_back(e.what());
     }

@@ -205,15 +205,9 @@ MarginalCovarianceResult ComputeMarginalCovariance(ceres::Problem* problem,
   {
     const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt(Ssp);
     if (ldlt.info() == Eigen::Success && ldlt.vectorD().minCoeff() > options.pivot_tol) {
-      if (nw == nc && nc > 1000 && r.woffset == r.offset) {
-        // Every column (the IMU noise estimate): a dense Cholesky and its
-        // inverse; nc sparse solves against the fill of L are ~5x slower.
-        const Eigen::SparseMatrix<double> full = Ssp.selfadjointView<Eigen::Lower>();
-        const Eigen::LLT<Eigen::MatrixXd> dense{Eigen::MatrixXd(full)};
-        if (dense.info() == Eigen::Success) {
-          finish(dense.solve(Eigen::MatrixXd(D.asDiagonal())));
-          return r;
-        }
+      if (options.selected_inverse) {
+        r.selected = std::make_shared<const SelectedInverse>(ldlt);
+        r.selected_scale = D;
       }
       finish(ldlt.solve(E));
       return r;
@@ -247,8 +241,23 @@ MarginalCovarianceResult ComputeMarginalCovariance(ceres::Problem* problem,
   }
   for (int c = 0; c < nw; ++c) r.undetermined[c] = in_null[c] > options.undetermined_tol;
   r.pseudo_inverse = true;
+  if (options.selected_inverse) {
+    r.dense_inverse = D.asDiagonal() * (V * inv.asDiagonal() * V.transpose()) * D.asDiagonal();
+  }
   finish(V * (inv.asDiagonal() * (V.transpose() * E)));
   return r;
+}
+
+std::optional<double> MarginalCovarianceResult::InverseAt(int a, int b) const {
+  if (selected) {
+    const std::optional<double> z = selected->At(a, b);
+    if (!z) return std::nullopt;
+    return *z * selected_scale[a] * selected_scale[b];
+  }
+  if (a >= 0 && b >= 0 && a < dense_inverse.rows() && b < dense_inverse.cols()) {
+    return dense_inverse(a, b);
+  }
+  return std::nullopt;
 }
 
 ParameterDetermination DetermineParameter(const std::string& name, double variance,
@@ -256,8 +265,8 @@ ParameterDetermination DetermineParameter(const std::string& name, double varian
   ParameterDetermination d;
   d.name = name;
   d.prior_sigma = prior_sigma;
-  d.sigma = variance > 0 && !undetermined ? std::sqrt(variance)
-                                          : std::numeric_limits<double>::infinity();
+  d.sigma =
+      variance > 0 && !undetermined ? std::sqrt(variance) : std::numeric_limits<double>::infinity();
   if (prior_sigma > 0 && std::isfinite(d.sigma) && d.sigma > 0) {
     d.data_information_ratio = std::max(0.0, (prior_sigma / d.sigma) * (prior_sigma / d.sigma) - 1);
   }

@@ -46,10 +46,13 @@
 
 #include <Eigen/Core>
 #include <map>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "ceres/ceres.h"
+#include "solver/selected_inverse.h"
 
 namespace pt {
 
@@ -60,6 +63,9 @@ struct MarginalCovarianceOptions {
   double null_tol = 1e-12;          // eigenvalues of the equilibrated S, x the largest
   double undetermined_tol = 1e-6;   // squared length of a wanted unit vector in N
   int max_dense_unknowns = 6000;    // eigen-decomposition fallback up to this size
+  // Also S^-1 on the pattern of its factor (MarginalCovarianceResult::InverseAt;
+  // the IMU noise estimate's blocks, selected_inverse.h).
+  bool selected_inverse = false;
 };
 
 struct MarginalCovarianceResult {
@@ -72,6 +78,15 @@ struct MarginalCovarianceResult {
   int landmarks_left_out = 0;            // structure not determined (landmark_rank_tol)
   bool pseudo_inverse = false;           // the eigen-decomposition fallback was used
   std::string message;
+
+  // With MarginalCovarianceOptions::selected_inverse (and ok): S^-1 at the
+  // tangent offsets (a, b) of `offset`, on the pattern of the factor of S
+  // (every pair of unknowns S couples directly; selected_inverse.h), or
+  // anywhere when the eigen-decomposition fallback ran; nullopt outside.
+  std::optional<double> InverseAt(int a, int b) const;
+  std::shared_ptr<const SelectedInverse> selected;  // of the equilibrated S' = D S D
+  Eigen::VectorXd selected_scale;                   // D
+  Eigen::MatrixXd dense_inverse;                    // the fallback's pseudo-inverse of S
 };
 
 // The marginal covariance of `others` (tangent space) on the columns of the

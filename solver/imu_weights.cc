@@ -36,7 +36,7 @@ ImuNoiseParams GyroOnlyNoise(const ImuNoiseParams& noise) {
 
 VceSums AccumulateVarianceComponents(ceres::Problem* problem, const std::vector<double*>& others,
                                      const std::map<const double*, int>& offset,
-                                     const Eigen::MatrixXd& cov,
+                                     const CovarianceEntry& cov,
                                      const std::vector<VceBlock>& blocks) {
   VceSums s;
   if (blocks.empty()) return s;
@@ -92,10 +92,9 @@ VceSums AccumulateVarianceComponents(ceres::Problem* problem, const std::vector<
     for (int a = 0; a < m; ++a) {
       for (int c = 0; c < m; ++c) {
         const int ga = col_to_cov[cols[a]], gc = col_to_cov[cols[c]];
-        if (ga < 0 || gc < 0) {
-          throw std::runtime_error("IMU noise estimation: a parameter without covariance");
-        }
-        Sx(a, c) = cov(ga, gc);
+        const std::optional<double> v = ga < 0 || gc < 0 ? std::nullopt : cov(ga, gc);
+        if (!v) throw std::runtime_error("IMU noise estimation: a parameter without covariance");
+        Sx(a, c) = *v;
       }
     }
     const Eigen::MatrixXd Ma = L * b.v_accel * L.transpose();

@@ -42,7 +42,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -101,12 +103,15 @@ void VarianceComponentTerms(const Eigen::Matrix<T, Eigen::Dynamic, 1>& e,
 
 // Evaluates the blocks at the problem's current state (whitened residuals and
 // tangent Jacobians over `others`, no loss: the inertial blocks have none)
-// and sums the terms; cov is the marginal covariance of `others` (tangent
-// space, landmarks eliminated), offset[b] the first column of block b in it.
-// Throws std::runtime_error when the evaluation fails.
+// and sums the terms; cov(a, b) is the marginal covariance of `others`
+// (tangent space, landmarks eliminated; offset[b] the first index of block b),
+// read only on the pairs of unknowns one block couples (the pattern of the
+// selected inverse, MarginalCovarianceResult::InverseAt). Throws
+// std::runtime_error when the evaluation fails or cov has no entry.
+using CovarianceEntry = std::function<std::optional<double>(int, int)>;
 VceSums AccumulateVarianceComponents(ceres::Problem* problem, const std::vector<double*>& others,
                                      const std::map<const double*, int>& offset,
-                                     const Eigen::MatrixXd& cov,
+                                     const CovarianceEntry& cov,
                                      const std::vector<VceBlock>& blocks);
 
 struct VceUpdate {

@@ -31,7 +31,8 @@ namespace {
 // r = sum_i J_i x_i - b (fixed Jacobians).
 class LinearCost : public ceres::CostFunction {
  public:
-  LinearCost(std::vector<Eigen::MatrixXd> J, Eigen::VectorXd b) : J_(std::move(J)), b_(std::move(b)) {
+  LinearCost(std::vector<Eigen::MatrixXd> J, Eigen::VectorXd b)
+      : J_(std::move(J)), b_(std::move(b)) {
     set_num_residuals(int(b_.size()));
     for (const auto& m : J_) mutable_parameter_block_sizes()->push_back(int(m.cols()));
   }
@@ -93,8 +94,8 @@ struct LinearBa {
         if (j == zero_landmark) Bp.col(2).setZero();
         const Eigen::MatrixXd Ax = Gaussian(rng, 2, 3), As = Gaussian(rng, 2, 1);
         const Eigen::VectorXd b = Gaussian(rng, 2, 1);
-        problem.AddResidualBlock(new LinearCost({Bp, Ax, As}, b), nullptr, p[j].data(),
-                                 x[k].data(), s.data());
+        problem.AddResidualBlock(new LinearCost({Bp, Ax, As}, b), nullptr, p[j].data(), x[k].data(),
+                                 s.data());
         Eigen::MatrixXd row = Eigen::MatrixXd::Zero(2, np + nx);
         row.middleCols(3 * j, 3) = Bp;
         row.middleCols(np + 3 * k, 3) = Ax;
@@ -103,8 +104,9 @@ struct LinearBa {
       }
     }
     for (int k = 0; k < K; ++k) {
-      problem.AddResidualBlock(new LinearCost({Eigen::Matrix3d::Identity()}, Eigen::Vector3d::Zero()),
-                               nullptr, x[k].data());
+      problem.AddResidualBlock(
+          new LinearCost({Eigen::Matrix3d::Identity()}, Eigen::Vector3d::Zero()), nullptr,
+          x[k].data());
       Eigen::MatrixXd row = Eigen::MatrixXd::Zero(3, np + nx);
       row.middleCols(np + 3 * k, 3) = Eigen::Matrix3d::Identity();
       rows.push_back(row);
@@ -202,6 +204,94 @@ TEST(MarginalCovariance, UndeterminedLandmarkLeftOut) {
   EXPECT_LT(RelDiff(r.cov, ba.Reference(Jm)), 1e-10);
 }
 
+// Selected inversion (solver/selected_inverse.h) on a sparse SPD matrix of
+// the noise estimate's shape: a band of frames (each coupled to the next
+// `band` ones, a track's life) and a few global unknowns coupled to all (td):
+// every entry it returns equal to the dense inverse (to 1e-10 of the
+// diagonal's scale), present on every entry of A's own pattern, and absent
+// somewhere (it is not the dense inverse).
+TEST(SelectedInverse, EqualsTheDenseInverseOnThePattern) {
+  for (const int band : {1, 4, 12}) {
+    std::mt19937 rng(11 + band);
+    const int n = 240, globals = 2;
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n);
+    for (int i = 0; i < n - globals; ++i) {
+      for (int k = std::max(0, i - band); k <= i; ++k) {
+        const double v = Gaussian(rng, 1, 1)(0, 0);
+        A(i, k) += v;
+        A(k, i) += i == k ? 0.0 : v;
+      }
+    }
+    for (int g = n - globals; g < n; ++g) {
+      const Eigen::MatrixXd row = 0.1 * Gaussian(rng, 1, n);
+      A.row(g) += row;
+      A.col(g) += row.transpose();
+    }
+    // SPD by diagonal dominance, keeping the pattern.
+    for (int i = 0; i < n; ++i) A(i, i) = A.row(i).cwiseAbs().sum() + 1.0;
+    Eigen::SparseMatrix<double> lower(n, n);
+    std::vector<Eigen::Triplet<double>> t;
+    for (int i = 0; i < n; ++i) {
+      for (int k = 0; k <= i; ++k) {
+        if (A(i, k) != 0.0) t.emplace_back(i, k, A(i, k));
+      }
+    }
+    lower.setFromTriplets(t.begin(), t.end());
+    const SelectedInverse::Factor ldlt(lower);
+    ASSERT_EQ(ldlt.info(), Eigen::Success);
+    const SelectedInverse z(ldlt);
+    const Eigen::MatrixXd inv = A.inverse();
+    const double scale = inv.diagonal().cwiseAbs().maxCoeff();
+    int present = 0, absent = 0;
+    double worst = 0;
+    for (int a = 0; a < n; ++a) {
+      for (int b = 0; b < n; ++b) {
+        const std::optional<double> v = z.At(a, b);
+        if (A(a, b) != 0.0) {
+          EXPECT_TRUE(v.has_value()) << a << ", " << b;
+        }
+        if (!v) {
+          ++absent;
+          continue;
+        }
+        ++present;
+        worst = std::max(worst, std::abs(*v - inv(a, b)) / scale);
+      }
+    }
+    std::cerr << "band " << band << ": " << present << " entries present, " << absent
+              << " absent, largest error " << worst << " of the diagonal's scale\n";
+    EXPECT_LT(worst, 1e-10);
+    EXPECT_GT(absent, 0);
+    EXPECT_FALSE(z.At(-1, 0).has_value());
+    EXPECT_FALSE(z.At(0, n).has_value());
+  }
+}
+
+// The marginal covariance's selected inverse (the IMU noise estimate's
+// input) against the reference on every pair, with the well conditioned and
+// the weak landmarks.
+TEST(MarginalCovariance, SelectedInverseEqualsReference) {
+  for (const double weak : {0.0, 1e-7}) {
+    LinearBa ba(weak, 21);
+    MarginalCovarianceOptions o;
+    o.selected_inverse = true;
+    const MarginalCovarianceResult r = Compute(ba, o);
+    ASSERT_TRUE(r.ok) << r.message;
+    ASSERT_TRUE(r.selected != nullptr);
+    const Eigen::MatrixXd ref = ba.Reference(ba.J);
+    Eigen::MatrixXd got(ref.rows(), ref.cols());
+    for (int a = 0; a < ref.rows(); ++a) {
+      for (int b = 0; b < ref.cols(); ++b) {
+        const std::optional<double> v = r.InverseAt(a, b);
+        ASSERT_TRUE(v.has_value())
+            << a << ", " << b;  // S is dense here (every frame sees every landmark)
+        got(a, b) = *v;
+      }
+    }
+    EXPECT_LT(RelDiff(got, ref), weak > 0 ? 1e-6 : 1e-10) << "weak " << weak;
+  }
+}
+
 // Residuals depending on x0 - x1 only (the first components of frames 0
 // and 1, no prior on them): x0 + x1 undetermined.
 TEST(MarginalCovariance, UndeterminedDirectionFlagged) {
@@ -278,7 +368,8 @@ TEST(SolverTestUtil, FileHasNonFiniteFindsValuesNotWords) {
     std::ofstream(dir + "/" + name) << text;
     return dir + "/" + name;
   };
-  EXPECT_FALSE(FileHasNonFinite(write("ok.json", "{\"note\": \"information, infinite\", \"x\": 1.5}")));
+  EXPECT_FALSE(
+      FileHasNonFinite(write("ok.json", "{\"note\": \"information, infinite\", \"x\": 1.5}")));
   EXPECT_TRUE(FileHasNonFinite(write("nan.json", "{\"x\": NaN}")));
   EXPECT_FALSE(FileHasNonFinite(write("ok.csv", "frame,x\n1,0.5\n2,-3e-4\n")));
   EXPECT_TRUE(FileHasNonFinite(write("nan.csv", "frame,x\n1,nan\n")));
