@@ -203,7 +203,7 @@ MarginalCovarianceResult ComputeMarginalCovariance(ceres::Problem* problem,
     if (!r.ok) r.message = "non-finite covariance";
   };
   {
-    const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt(Ssp);
+    const SelectedInverse::Factor ldlt(Ssp);
     if (ldlt.info() == Eigen::Success && ldlt.vectorD().minCoeff() > options.pivot_tol) {
       if (options.selected_inverse) {
         r.selected = std::make_shared<const SelectedInverse>(ldlt);

@@ -21,13 +21,16 @@ SelectedInverse::SelectedInverse(const Factor& ldlt) {
       rows_.push_back(int(it.row()));
       l.push_back(it.value());
     }
-    // Sort the column (Eigen appends rows in order; not relied upon).
-    std::vector<std::pair<int, double>> col;
-    for (size_t p = first; p < rows_.size(); ++p) col.push_back({rows_[p], l[p]});
-    std::sort(col.begin(), col.end());
-    for (size_t p = first; p < rows_.size(); ++p) {
-      rows_[p] = col[p - first].first;
-      l[p] = col[p - first].second;
+    // At() searches a column: sorted here should Eigen not append its rows
+    // in order (it does; checked, not relied upon).
+    if (!std::is_sorted(rows_.begin() + first, rows_.end())) {
+      std::vector<std::pair<int, double>> col;
+      for (size_t p = first; p < rows_.size(); ++p) col.push_back({rows_[p], l[p]});
+      std::sort(col.begin(), col.end());
+      for (size_t p = first; p < rows_.size(); ++p) {
+        rows_[p] = col[p - first].first;
+        l[p] = col[p - first].second;
+      }
     }
     colptr_[j + 1] = int(rows_.size());
   }
